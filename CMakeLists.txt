@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+project(tlqr VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TLQR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TLQR_BUILD_BENCH "Build the benchmark programs" ON)
+option(TLQR_WERROR "Treat warnings on tlqr targets as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(CycloneDDS REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only (generated IDL code is compiled without them).
+add_library(tlqr_warnings INTERFACE)
+target_compile_options(tlqr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${TLQR_WERROR}>:-Werror>)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(server)
+add_subdirectory(client)
+if(TLQR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(TLQR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,35 @@
+# Value types: request, plan, status, validation. Eigen only.
+add_library(tlqr_types STATIC
+  types/status.cpp
+  types/validate.cpp
+)
+target_include_directories(tlqr_types PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tlqr_types PUBLIC Eigen3::Eigen PRIVATE tlqr_warnings)
+
+# The planner core: models, trajectory optimizers, LQR, simulation. No DDS, no JSON.
+add_library(tlqr_core STATIC
+  models/model_registry.cpp
+  models/car_model.cpp
+  models/unicycle_model.cpp
+  models/double_integrator_2d_model.cpp
+  optimizer/problem.cpp
+  optimizer/initial_guess.cpp
+  optimizer/ipopt_optimizer.cpp
+  optimizer/riccati_optimizer.cpp
+  lqr/tvlqr.cpp
+  sim/simulator.cpp
+  planner/planner.cpp
+)
+target_include_directories(tlqr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tlqr_core PUBLIC tlqr_types PRIVATE PkgConfig::IPOPT tlqr_warnings)
+
+# JSON mapping of the value types (nlohmann-json). No optimizer.
+add_library(tlqr_json STATIC
+  io/json_io.cpp
+)
+target_include_directories(tlqr_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tlqr_json PUBLIC tlqr_types nlohmann_json::nlohmann_json
+                      PRIVATE tlqr_warnings)
+
+# DDS layer: RAII handles over Cyclone's C API and the IDL <-> value-type mapping.
+add_subdirectory(dds)

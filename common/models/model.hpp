@@ -1,0 +1,73 @@
+#pragma once
+/// @file model.hpp
+/// The process model interface of PROBLEM.md section 1: x_{t+1} = f(x_t, u_t) (Euler with
+/// period dt), its exact Jacobians and second derivatives, and its default bounds.
+///
+/// A Model is immutable after construction (its parameters are fixed) and safe to share
+/// between threads. All evaluation methods write into caller-owned storage and never
+/// allocate, so solvers can call them in their inner loops.
+
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tlqr {
+
+using VecRef = Eigen::Ref<const Eigen::VectorXd>;
+
+/// Static facts about a model, enough to validate a request against it.
+struct ModelInfo {
+  std::string name;
+  int nx = 0;
+  int nu = 0;
+  double default_dt = 0;
+  Eigen::VectorXd u_min, u_max;                 ///< default control bounds (nu)
+  std::map<std::string, double> param_defaults;  ///< every accepted parameter
+  std::vector<std::string> state_names;         ///< nx names, e.g. px, py, theta
+  std::vector<std::string> control_names;       ///< nu names
+  bool planar_position = true;  ///< px, py are states 0 and 1 (obstacles allowed)
+};
+
+class Model {
+ public:
+  virtual ~Model() = default;
+
+  virtual const ModelInfo& info() const = 0;
+  int nx() const { return info().nx; }
+  int nu() const { return info().nu; }
+
+  /// next = f(x, u) with period dt. @pre x.size() == nx, u.size() == nu, next.size() == nx.
+  virtual void Step(double dt, const VecRef& x, const VecRef& u,
+                    Eigen::Ref<Eigen::VectorXd> next) const = 0;
+
+  /// A = df/dx (nx x nx) and B = df/du (nx x nu) at (x, u).
+  virtual void Jacobians(double dt, const VecRef& x, const VecRef& u,
+                         Eigen::Ref<Eigen::MatrixXd> A,
+                         Eigen::Ref<Eigen::MatrixXd> B) const = 0;
+
+  /// H = sum_i lambda_i * d^2 f_i / d(x,u)^2, a symmetric (nx+nu) x (nx+nu) matrix over the
+  /// stacked variable (x, u). Used for the Hessian of the Lagrangian.
+  virtual void WeightedHessian(double dt, const VecRef& x, const VecRef& u,
+                               const VecRef& lambda,
+                               Eigen::Ref<Eigen::MatrixXd> H) const = 0;
+};
+
+/// Builds a model with the given parameters (missing ones take their defaults).
+/// @throws std::invalid_argument naming the parameter when one is unknown or out of range.
+using ModelFactory = std::unique_ptr<Model> (*)(const std::map<std::string, double>& params);
+
+/// Facts about a registered model; nullptr when no model has this name.
+const ModelInfo* FindModelInfo(std::string_view name);
+
+/// Names of all registered models, comma separated (for error messages).
+std::string ModelNames();
+
+/// Creates a registered model.
+/// @throws std::invalid_argument for an unknown name or parameter (message says which).
+std::unique_ptr<Model> MakeModel(std::string_view name,
+                                 const std::map<std::string, double>& params = {});
+
+}  // namespace tlqr

@@ -1,0 +1,66 @@
+// Unicycle, PROBLEM.md section 1: state (px, py, theta), control (v, omega).
+#include <cmath>
+
+#include "models/model.hpp"
+
+namespace tlqr {
+namespace {
+
+class UnicycleModel final : public Model {
+ public:
+  const ModelInfo& info() const override;
+
+  void Step(double dt, const VecRef& x, const VecRef& u,
+            Eigen::Ref<Eigen::VectorXd> next) const override {
+    next(0) = x(0) + dt * u(0) * std::cos(x(2));
+    next(1) = x(1) + dt * u(0) * std::sin(x(2));
+    next(2) = x(2) + dt * u(1);
+  }
+
+  void Jacobians(double dt, const VecRef& x, const VecRef& u, Eigen::Ref<Eigen::MatrixXd> A,
+                 Eigen::Ref<Eigen::MatrixXd> B) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    A.setIdentity();
+    A(0, 2) = -dt * u(0) * s;
+    A(1, 2) = dt * u(0) * c;
+    B.setZero();
+    B(0, 0) = dt * c;
+    B(1, 0) = dt * s;
+    B(2, 1) = dt;
+  }
+
+  // Variables z = (px, py, theta, v, omega).
+  void WeightedHessian(double dt, const VecRef& x, const VecRef& u, const VecRef& lambda,
+                       Eigen::Ref<Eigen::MatrixXd> H) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    H.setZero();
+    H(2, 2) = -dt * u(0) * (lambda(0) * c + lambda(1) * s);
+    H(2, 3) = H(3, 2) = dt * (-lambda(0) * s + lambda(1) * c);
+  }
+};
+
+}  // namespace
+
+const ModelInfo& UnicycleModelInfo() {
+  static const ModelInfo info = [] {
+    ModelInfo m;
+    m.name = "unicycle";
+    m.nx = 3;
+    m.nu = 2;
+    m.default_dt = 0.7;
+    m.u_min = Eigen::Vector2d(-0.6, -1.0);
+    m.u_max = Eigen::Vector2d(0.6, 1.0);
+    m.state_names = {"px", "py", "theta"};
+    m.control_names = {"v", "omega"};
+    return m;
+  }();
+  return info;
+}
+
+const ModelInfo& UnicycleModel::info() const { return UnicycleModelInfo(); }
+
+std::unique_ptr<Model> MakeUnicycleModel(const std::map<std::string, double>&) {
+  return std::make_unique<UnicycleModel>();
+}
+
+}  // namespace tlqr

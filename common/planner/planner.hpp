@@ -1,0 +1,46 @@
+#pragma once
+/// @file planner.hpp
+/// The T-LQR planner: request in, plan out. Validates the request, optimizes the nominal
+/// trajectory (PROBLEM.md section 2) from one or more initial guesses, computes the TV-LQR
+/// gain schedule (section 3) and, when asked, the predicted tracking covariance (Lemma 1).
+///
+/// A Planner owns one optimizer of each backend and reuses them; it is not thread-safe and,
+/// because of Debian's sequential MUMPS, no two Planners may solve with Ipopt at the same
+/// time in one process. Run one Planner per process for parallel solves.
+
+#include <memory>
+#include <string>
+
+#include "types/plan.hpp"
+#include "types/request.hpp"
+
+namespace tlqr {
+
+struct PlannerConfig {
+  /// Backend used when the request says "auto": "riccati" (falls back to Ipopt when it
+  /// fails) or "ipopt".
+  std::string auto_solver = "riccati";
+  int max_iterations = 500;           ///< when the request gives none
+  double tolerance = 1e-9;
+  double default_deadline_ms = 0;     ///< 0 = no deadline unless the request gives one
+};
+
+class Planner {
+ public:
+  explicit Planner(PlannerConfig config = {});
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  /// Plans. Never throws: every failure is a plan with a status and a message.
+  Plan Solve(const Request& request);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Validation only (the model name and every rule of validate.hpp).
+StatusMessage ValidateRequest(const Request& request);
+
+}  // namespace tlqr

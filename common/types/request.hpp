@@ -1,0 +1,133 @@
+#pragma once
+/// @file request.hpp
+/// The plan request of INTERFACE.md ("Request (JSON)"), as the user wrote it: numbers are
+/// kept as plain sequences and checked by Validate() (validate.hpp) against the model's
+/// dimensions. Optional fields left empty mean "the default of PROBLEM.md / the model".
+///
+/// Each struct lists its fields once, in VisitFields(); the JSON reader and writer, and the
+/// check for unknown fields, are generated from that list.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tlqr {
+
+using Numbers = std::vector<double>;
+using NumberRows = std::vector<std::vector<double>>;
+
+/// Circular obstacle in the (px, py) plane; the plan keeps (px-cx)^2+(py-cy)^2 >= (r+margin)^2.
+struct Obstacle {
+  Numbers center;  ///< 2 numbers (cx, cy)
+  double radius = 0.0;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("center", s.center);
+    v("radius", s.radius);
+  }
+};
+
+/// Box bounds; each is nu (controls) or nx (states) numbers. Empty = the model's default
+/// for controls, none for states. +-inf (JSON null entries are not allowed) mean "no bound".
+struct Bounds {
+  std::optional<Numbers> u_min, u_max, x_min, x_max;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("u_min", s.u_min);
+    v("u_max", s.u_max);
+    v("x_min", s.x_min);
+    v("x_max", s.x_max);
+  }
+};
+
+/// Cost and tracking weights (PROBLEM.md sections 2 and 3): n numbers (a diagonal) or n*n
+/// numbers (a full matrix, row-major).
+struct Weights {
+  std::optional<Numbers> Q, R, Qf, Wx, Wu;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("Q", s.Q);
+    v("R", s.R);
+    v("Qf", s.Qf);
+    v("Wx", s.Wx);
+    v("Wu", s.Wu);
+  }
+};
+
+/// A full initial trajectory: K+1 state rows and K control rows, optionally the multipliers
+/// of the K dynamics constraints (K rows of nx) from a previous solve.
+struct WarmStart {
+  NumberRows states;
+  NumberRows controls;
+  std::optional<NumberRows> multipliers;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("states", s.states);
+    v("controls", s.controls);
+    v("multipliers", s.multipliers);
+  }
+};
+
+/// Largest horizon a request may ask for (memory and time stay bounded).
+inline constexpr int kMaxHorizon = 5000;
+/// Largest number of initial guesses a request may ask for.
+inline constexpr int kMaxStarts = 256;
+/// Largest number of obstacles a request may carry.
+inline constexpr int kMaxObstacles = 256;
+
+struct Request {
+  std::string model;                           ///< required: "car", "unicycle", ...
+  std::map<std::string, double> model_params;  ///< e.g. {"wheelbase": 0.5}
+  Numbers start;                               ///< required: nx numbers
+  Numbers goal;                                ///< required: nx numbers
+  int horizon = 0;                             ///< required: K in 1..kMaxHorizon
+  std::optional<double> dt;                    ///< s; default: the model's
+  Bounds bounds;
+  Weights weights;
+  std::vector<Obstacle> obstacles;
+  double obstacle_margin = 0.0;
+  bool terminal_equality = false;
+  std::optional<double> replan_threshold;  ///< tracking error that triggers a replan
+  std::optional<std::string> replan_metric;  ///< "euclidean" (default) or "mahalanobis"
+  std::optional<double> deadline_ms;       ///< wall-clock budget of the solve
+  std::string solver = "auto";             ///< "auto", "ipopt", "riccati"
+  std::string initial_guess = "auto";      ///< "auto", "zero", "interpolate", "random"
+  int starts = 1;                          ///< deterministic initial guesses; best wins
+  std::optional<WarmStart> warm_start;
+  std::optional<double> noise_eps;  ///< asks for the predicted covariance (PROBLEM.md s.4)
+  std::optional<int> max_iterations;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("model", s.model);
+    v("model_params", s.model_params);
+    v("start", s.start);
+    v("goal", s.goal);
+    v("horizon", s.horizon);
+    v("dt", s.dt);
+    v("bounds", s.bounds);
+    v("weights", s.weights);
+    v("obstacles", s.obstacles);
+    v("obstacle_margin", s.obstacle_margin);
+    v("terminal_equality", s.terminal_equality);
+    v("replan_threshold", s.replan_threshold);
+    v("replan_metric", s.replan_metric);
+    v("deadline_ms", s.deadline_ms);
+    v("solver", s.solver);
+    v("initial_guess", s.initial_guess);
+    v("starts", s.starts);
+    v("warm_start", s.warm_start);
+    v("noise_eps", s.noise_eps);
+    v("max_iterations", s.max_iterations);
+  }
+
+  /// Field names that must be present in a JSON request.
+  static constexpr const char* kRequired[] = {"model", "start", "goal", "horizon"};
+};
+
+}  // namespace tlqr
