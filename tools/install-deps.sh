@@ -1,16 +1,42 @@
 #!/usr/bin/env bash
 # The single list of Debian packages that building, testing and running tlqr needs.
 # Run as root (CI does); idempotent.
+#
+#   tools/install-deps.sh                    build + test packages (the default)
+#   tools/install-deps.sh --build-only       only what compiling the programs needs (docker/Dockerfile)
+#   tools/install-deps.sh --with-containers  build + test + the container test tooling (CI)
+#   tools/install-deps.sh --containers-only  only the container test tooling
+#
+# The container tooling (docker.io, docker-compose, debootstrap: about 100 MB) is kept apart:
+# on a machine with systemd, installing docker.io also enables and starts a Docker daemon.
 set -euo pipefail
 
-packages=(
+build_packages=(
   build-essential cmake pkg-config git
   coinor-libipopt-dev libeigen3-dev
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
+)
+test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox procps iproute2
+  nftables   # tests/netns: packet loss on the namespace hosts
 )
+container_packages=(
+  docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh
+  iproute2 procps util-linux             # flock, mountpoint, ip
+)
+
+packages=()
+case "${1:-}" in
+  "") packages=("${build_packages[@]}" "${test_packages[@]}") ;;
+  --build-only) packages=("${build_packages[@]}") ;;
+  --with-containers) packages=("${build_packages[@]}" "${test_packages[@]}" "${container_packages[@]}") ;;
+  --containers-only) packages=("${container_packages[@]}") ;;
+  -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+  *) echo "install-deps: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+esac
+mapfile -t packages < <(printf '%s\n' "${packages[@]}" | awk '!seen[$0]++')
 
 missing=()
 for p in "${packages[@]}"; do
