@@ -14,6 +14,7 @@ add_library(tlqr_core STATIC
   models/double_integrator_2d_model.cpp
   optimizer/problem.cpp
   optimizer/initial_guess.cpp
+  optimizer/ipopt_nlp.cpp
   optimizer/ipopt_optimizer.cpp
   optimizer/riccati_optimizer.cpp
   lqr/tvlqr.cpp

@@ -1,1 +1,40 @@
-# tests
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per source folder of common/, mirroring the tree.
+function(tlqr_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main tlqr_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+tlqr_add_gtest(types_test
+  SOURCES common/types/validate_test.cpp
+  LIBS tlqr_core)
+tlqr_add_gtest(models_test
+  SOURCES common/models/model_test.cpp
+  LIBS tlqr_core)
+tlqr_add_gtest(lqr_test
+  SOURCES common/lqr/tvlqr_test.cpp
+  LIBS tlqr_core)
+tlqr_add_gtest(optimizer_test
+  SOURCES common/optimizer/ipopt_optimizer_test.cpp
+          common/optimizer/initial_guess_test.cpp
+  LIBS tlqr_core)
+tlqr_add_gtest(planner_test
+  SOURCES common/planner/planner_test.cpp
+  LIBS tlqr_core tlqr_json)
+tlqr_add_gtest(sim_test
+  SOURCES common/sim/simulator_test.cpp
+  LIBS tlqr_core)
+tlqr_add_gtest(io_test
+  SOURCES common/io/json_io_test.cpp
+  LIBS tlqr_json)
+
+# --- riccati backend (issue 5) ---
+
+# --- DDS layer, service and client (issue 3) ---
+
+# --- containers and network-namespace hosts (issue 6) ---

@@ -8,7 +8,9 @@
 /// because of Debian's sequential MUMPS, no two Planners may solve with Ipopt at the same
 /// time in one process. Run one Planner per process for parallel solves.
 
+#include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "types/plan.hpp"
@@ -33,7 +35,13 @@ class Planner {
   Planner& operator=(const Planner&) = delete;
 
   /// Plans. Never throws: every failure is a plan with a status and a message.
-  Plan Solve(const Request& request);
+  /// `deadline` (e.g. set by a server when the request arrived) overrides the one that
+  /// the request's deadline_ms implies from now, when it is earlier.
+  Plan Solve(const Request& request,
+             std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
+
+  /// Solves started so far (each initial guess on each backend counts once).
+  long solves() const;
 
  private:
   struct Impl;

@@ -73,6 +73,13 @@ struct WarmStart {
   }
 };
 
+/// The accepted values of Request::solver, Request::initial_guess, Request::replan_metric.
+inline constexpr const char* kSolverNames[] = {"auto", "ipopt", "riccati"};
+inline constexpr const char* kInitialGuessNames[] = {"auto", "zero", "interpolate", "random"};
+inline constexpr const char* kReplanMetricNames[] = {"euclidean", "mahalanobis"};
+/// Largest max_iterations a request may ask for.
+inline constexpr int kMaxIterationsLimit = 100000;
+
 /// Largest horizon a request may ask for (memory and time stay bounded).
 inline constexpr int kMaxHorizon = 5000;
 /// Largest number of initial guesses a request may ask for.

@@ -1,0 +1,149 @@
+#pragma once
+/// @file endpoint.hpp
+/// Typed topics, writers and readers over the IDL samples of tlqr.idl.
+/// TopicTraits<T> (topics.hpp) gives each sample type its topic name and descriptor.
+
+#include <array>
+#include <chrono>
+#include <string>
+
+#include "dds/error.hpp"
+#include "dds/participant.hpp"
+#include "dds/qos.hpp"
+#include "dds/waitset.hpp"
+
+namespace tlqr::dds {
+
+template <class T>
+struct TopicTraits;  // static const char* name(); static const dds_topic_descriptor_t* descriptor();
+
+/// Waits until `count()` >= n for a status of `entity` (publication / subscription matched).
+template <class CountFn>
+bool WaitForStatus(dds_entity_t entity, uint32_t status, int n, std::chrono::milliseconds timeout,
+                   CountFn count) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  Check(dds_set_status_mask(entity, status), "dds_set_status_mask");
+  Entity waitset(Check(dds_create_waitset(dds_get_participant(entity)), "dds_create_waitset"));
+  Check(dds_waitset_attach(waitset.get(), entity, 0), "dds_waitset_attach");
+  while (count() < n) {
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds::zero()) return false;
+    Check(dds_waitset_wait(waitset.get(), nullptr, 0, left.count()), "dds_waitset_wait");
+  }
+  return true;
+}
+
+template <class T>
+class Topic {
+ public:
+  explicit Topic(const Participant& participant)
+      : topic_(Check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(),
+                                      TopicTraits<T>::name(), nullptr, nullptr),
+                     "dds_create_topic")) {}
+
+  /// Only samples for which fn(sample, arg) is true reach readers made from this topic.
+  /// `arg` must outlive the topic.
+  void SetFilter(bool (*fn)(const void* sample, void* arg), void* arg) {
+    dds_topic_filter filter{};
+    filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+    filter.f.sample_arg = fn;
+    filter.arg = arg;
+    Check(dds_set_topic_filter_extended(topic_.get(), &filter), "dds_set_topic_filter_extended");
+  }
+  dds_entity_t get() const { return topic_.get(); }
+
+ private:
+  Entity topic_;
+};
+
+template <class T>
+class Writer {
+ public:
+  Writer(const Participant& participant, const Topic<T>& topic, const Qos& qos)
+      : writer_(Check(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr),
+                      "dds_create_writer")) {}
+
+  void Write(const T& sample) const { Check(dds_write(writer_.get(), &sample), "dds_write"); }
+  /// Tells readers this instance (key) is gone; its history is dropped.
+  void Unregister(const T& sample) const {
+    Check(dds_unregister_instance(writer_.get(), &sample), "dds_unregister_instance");
+  }
+  int MatchedReaders() const {
+    dds_publication_matched_status_t s{};
+    Check(dds_get_publication_matched_status(writer_.get(), &s), "dds_get_publication_matched_status");
+    return static_cast<int>(s.current_count);
+  }
+  /// Blocks until n readers match or the timeout passes; false on timeout.
+  bool WaitForReaders(int n, std::chrono::milliseconds timeout) const {
+    return WaitForStatus(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS, n, timeout,
+                         [this] { return MatchedReaders(); });
+  }
+  /// Blocks until every matched reader acknowledged everything written; false on timeout.
+  bool WaitForAcks(std::chrono::milliseconds timeout) const {
+    const dds_return_t rc = dds_wait_for_acks(writer_.get(), DDS_MSECS(timeout.count()));
+    if (rc == DDS_RETCODE_TIMEOUT) return false;
+    Check(rc, "dds_wait_for_acks");
+    return true;
+  }
+  dds_entity_t get() const { return writer_.get(); }
+
+ private:
+  Entity writer_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader(const Participant& participant, const Topic<T>& topic, const Qos& qos)
+      : reader_(Check(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr),
+                      "dds_create_reader")),
+        read_condition_(Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
+                              "dds_create_readcondition")) {}
+
+  /// Takes every available sample (loaned, no copy) and calls fn(sample, info) for each one
+  /// with data; returns how many it passed on. The loan is returned even if fn throws.
+  template <class Fn>
+  int Take(Fn&& fn) const {
+    int passed = 0;
+    for (;;) {
+      std::array<void*, kBatch> samples{};
+      std::array<dds_sample_info_t, kBatch> infos{};
+      const dds_return_t n =
+          Check(dds_take(reader_.get(), samples.data(), infos.data(), kBatch, kBatch), "dds_take");
+      if (n == 0) return passed;
+      Loan loan{reader_.get(), samples.data(), n};
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        fn(*static_cast<const T*>(samples[i]), infos[i]);
+        ++passed;
+      }
+    }
+  }
+
+  /// Triggers while the reader holds samples; attach it to a WaitSet.
+  dds_entity_t read_condition() const { return read_condition_.get(); }
+  dds_entity_t get() const { return reader_.get(); }
+
+  int MatchedWriters() const {
+    dds_subscription_matched_status_t s{};
+    Check(dds_get_subscription_matched_status(reader_.get(), &s), "dds_get_subscription_matched_status");
+    return static_cast<int>(s.current_count);
+  }
+  bool WaitForWriters(int n, std::chrono::milliseconds timeout) const {
+    return WaitForStatus(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS, n, timeout,
+                         [this] { return MatchedWriters(); });
+  }
+
+ private:
+  static constexpr size_t kBatch = 32;
+  struct Loan {
+    dds_entity_t reader;
+    void** samples;
+    dds_return_t n;
+    ~Loan() { dds_return_loan(reader, samples, n); }
+  };
+  Entity reader_;
+  Entity read_condition_;
+};
+
+}  // namespace tlqr::dds

@@ -1,0 +1,77 @@
+#pragma once
+/// @file messages.hpp
+/// Value types of what travels on the service's topics (beside Request and Plan, which are
+/// common/types). DDS-free: the server and client libraries work with these; mapping.hpp
+/// converts them to and from the IDL samples of idl/tlqr.idl.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "types/plan.hpp"
+#include "types/request.hpp"
+
+namespace tlqr::dds {
+
+/// A plan request as sent: the request plus who asks and under which id.
+struct RequestMessage {
+  std::string client_id;
+  std::string request_id;  ///< unique per client; a retry reuses it
+  Request request;
+};
+
+/// A plan as sent: the reply to (client_id, request_id), or a later revision of it.
+struct PlanMessage {
+  std::string client_id;
+  std::string request_id;
+  Plan plan;                     ///< plan_id, revision, start_step, replan_reason inside
+  double replan_threshold = 0;   ///< tracking error above which the monitor replans
+  std::string server_id;         ///< who answered
+  std::uint64_t solves_total = 0;  ///< the server's solve counter when it answered
+  Request request;               ///< what was planned (warm_start dropped)
+};
+
+/// One executed step, client -> monitor.
+struct TrackingReport {
+  std::string client_id;
+  std::string plan_id;
+  int revision = 0;
+  int step = 0;             ///< in the time base of revision 0
+  Eigen::VectorXd state;    ///< measured x_step (nx)
+  double error = 0;         ///< the client's tracking error at this step
+};
+
+enum class ReplanEventKind { kTriggered, kPublished, kFailed };
+
+/// What the replanning monitor decided, monitor -> anyone.
+struct ReplanEvent {
+  std::string client_id;
+  std::string plan_id;
+  ReplanEventKind kind = ReplanEventKind::kTriggered;
+  int from_revision = 0;
+  int to_revision = 0;
+  int step = 0;
+  double trigger_error = 0;
+  double threshold = 0;
+  std::string reason;
+  Status status = Status::kOk;
+  std::string message;
+};
+
+/// A server's published state (load, counters).
+struct ServerStatus {
+  std::string server_id;
+  std::string version;
+  int workers = 0;
+  int queue_depth = 0;
+  int queue_capacity = 0;
+  int in_flight = 0;
+  std::uint64_t requests_total = 0;
+  std::uint64_t replies_total = 0;
+  std::uint64_t solves_total = 0;
+  std::uint64_t busy_total = 0;
+  std::uint64_t replans_total = 0;
+  bool draining = false;
+};
+
+}  // namespace tlqr::dds

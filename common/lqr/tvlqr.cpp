@@ -1,0 +1,60 @@
+#include "lqr/tvlqr.hpp"
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+namespace tlqr {
+
+Linearization Linearize(const Model& model, double dt, const Trajectory& nominal) {
+  const int K = nominal.horizon(), nx = model.nx(), nu = model.nu();
+  Linearization lin;
+  lin.A.assign(K, Eigen::MatrixXd(nx, nx));
+  lin.B.assign(K, Eigen::MatrixXd(nx, nu));
+  for (int t = 0; t < K; ++t) {
+    model.Jacobians(dt, nominal.states.col(t), nominal.controls.col(t), lin.A[t], lin.B[t]);
+  }
+  return lin;
+}
+
+void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
+                      const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK, GainSchedule& out) {
+  const int K = static_cast<int>(lin.A.size());
+  out.L.resize(K);
+  out.P.resize(K + 1);
+  out.P[K] = PK;
+  Eigen::LLT<Eigen::MatrixXd> llt(Wu.rows());
+  for (int t = K - 1; t >= 0; --t) {
+    const Eigen::MatrixXd& A = lin.A[t];
+    const Eigen::MatrixXd& B = lin.B[t];
+    const Eigen::MatrixXd PB = out.P[t + 1] * B;
+    llt.compute(Wu + B.transpose() * PB);
+    if (llt.info() != Eigen::Success)
+      throw std::invalid_argument("Wu + B'PB is not positive definite at step " +
+                                  std::to_string(t) + "; make Wu positive definite");
+    out.L[t] = llt.solve(PB.transpose() * A);
+    out.P[t] = Wx + A.transpose() * out.P[t + 1] * (A - B * out.L[t]);
+    out.P[t] = 0.5 * (out.P[t] + out.P[t].transpose());
+  }
+}
+
+GainSchedule ComputeGains(const Linearization& lin, const Eigen::MatrixXd& Wx,
+                          const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK) {
+  GainSchedule g;
+  ComputeGainsInto(lin, Wx, Wu, PK, g);
+  return g;
+}
+
+std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin,
+                                               const std::vector<Eigen::MatrixXd>& L,
+                                               const Eigen::MatrixXd& Sigma_w) {
+  const int K = static_cast<int>(lin.A.size());
+  std::vector<Eigen::MatrixXd> sigma(K + 1);
+  sigma[0] = Eigen::MatrixXd::Zero(Sigma_w.rows(), Sigma_w.cols());
+  for (int t = 0; t < K; ++t) {
+    const Eigen::MatrixXd D = lin.A[t] - lin.B[t] * L[t];
+    sigma[t + 1] = D * sigma[t] * D.transpose() + Sigma_w;
+  }
+  return sigma;
+}
+
+}  // namespace tlqr

@@ -1,0 +1,47 @@
+#pragma once
+/// @file tvlqr.hpp
+/// The tracking LQR of PROBLEM.md section 3 and the linearized error covariance of Lemma 1.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "optimizer/problem.hpp"
+#include "types/plan.hpp"
+
+namespace tlqr {
+
+/// A_t = df/dx, B_t = df/du at (x^o_t, u^o_t), t = 0..K-1.
+struct Linearization {
+  std::vector<Eigen::MatrixXd> A;  ///< K matrices nx x nx
+  std::vector<Eigen::MatrixXd> B;  ///< K matrices nx x nu
+};
+
+/// Linearizes the model along a nominal trajectory.
+/// @pre nominal has K+1 states and K controls of the model's dimensions.
+Linearization Linearize(const Model& model, double dt, const Trajectory& nominal);
+
+struct GainSchedule {
+  std::vector<Eigen::MatrixXd> L;  ///< K gains nu x nx: u_t = u^o_t - L_t (x_t - x^o_t)
+  std::vector<Eigen::MatrixXd> P;  ///< K+1 cost-to-go matrices, P_K = PK
+};
+
+/// Backward Riccati recursion, for t = K-1..0:
+///   L_t = (Wu + B_t' P_{t+1} B_t)^{-1} B_t' P_{t+1} A_t
+///   P_t = Wx + A_t' P_{t+1} (A_t - B_t L_t)
+/// @pre Wu positive definite, Wx and PK positive semidefinite, consistent dimensions.
+/// @throws std::invalid_argument if some Wu + B'PB is not positive definite.
+GainSchedule ComputeGains(const Linearization& lin, const Eigen::MatrixXd& Wx,
+                          const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK);
+
+/// The same recursion into caller-owned storage (sized K and K+1): no allocation once the
+/// vectors hold matrices of the right size.
+void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
+                      const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK, GainSchedule& out);
+
+/// Lemma 1: Sigma_0 = 0, Sigma_{t+1} = D_t Sigma_t D_t' + Sigma_w with D_t = A_t - B_t L_t.
+/// Returns Sigma_0..Sigma_K.
+std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin,
+                                               const std::vector<Eigen::MatrixXd>& L,
+                                               const Eigen::MatrixXd& Sigma_w);
+
+}  // namespace tlqr

@@ -1,0 +1,32 @@
+#pragma once
+// Requests used across the core tests: the paper scenario of PROBLEM.md and variations.
+
+#include "types/request.hpp"
+
+namespace tlqr::testing {
+
+/// shared/examples/paper.json: car, start (-1.5, 0.5, 0), goal (-0.5, 1, 0), K = 20, dt = 0.7.
+inline Request PaperRequest() {
+  Request r;
+  r.model = "car";
+  r.start = {-1.5, 0.5, 0.0};
+  r.goal = {-0.5, 1.0, 0.0};
+  r.horizon = 20;
+  r.dt = 0.7;
+  return r;
+}
+
+/// A goal straight sideways to the start heading: zero controls are a stationary point.
+inline Request SidewaysRequest() {
+  Request r = PaperRequest();
+  r.start = {0.0, 0.0, 0.0};
+  r.goal = {0.0, 1.0, 0.0};
+  return r;
+}
+
+/// Best known optimum of the paper scenario (PROBLEM.md section 2).
+inline constexpr double kPaperBestCost = 1.0340543436;
+/// Ipopt from all-zero controls (PROBLEM.md section 2; two formulations agree).
+inline constexpr double kPaperZeroGuessCost = 1.0393478;
+
+}  // namespace tlqr::testing
