@@ -92,6 +92,8 @@ class IpoptOptimizer final : public TrajectoryOptimizer {
     // tighter than Ipopt's defaults (1e-4 / 1e-2).
     opt->SetNumericValue("constr_viol_tol", 1e-10);
     opt->SetNumericValue("acceptable_constr_viol_tol", 1e-9);
+    // Inequalities (obstacles) hold as stated, not relaxed by 1e-8.
+    opt->SetNumericValue("bound_relax_factor", 0.0);
     // Initialize("") so that a stray ipopt.opt in the working directory cannot change results.
     init_status_ = app_->Initialize("");
   }
