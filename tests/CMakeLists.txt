@@ -32,6 +32,7 @@ tlqr_add_gtest(sim_test
 tlqr_add_gtest(io_test
   SOURCES common/io/json_io_test.cpp
   LIBS tlqr_json)
+target_compile_definitions(io_test PRIVATE TLQR_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # --- riccati backend (issue 5) ---
 
