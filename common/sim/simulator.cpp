@@ -36,11 +36,11 @@ double Nmse(const Eigen::MatrixXd& planned, const Eigen::MatrixXd& executed) {
   return (planned - executed).squaredNorm() / planned.squaredNorm() * 100.0;
 }
 
-Run Execute(const PlanningProblem& p, const TrackingPolicy& policy, double sigma,
+ExecutedRun Execute(const PlanningProblem& p, const TrackingPolicy& policy, double sigma,
             const Eigen::MatrixXd& draws, bool closed_loop) {
   const int K = policy.horizon();
   const Trajectory& nom = policy.nominal();
-  Run run;
+  ExecutedRun run;
   run.states.resize(p.nx(), K + 1);
   run.controls.resize(p.nu(), K);
   run.states.col(0) = nom.states.col(0);
@@ -93,8 +93,8 @@ MonteCarloResult MonteCarlo(const PlanningProblem& p, const Plan& plan, double e
   Accumulator nc, no, cc, co, j1, gap;
   for (int j = 0; j < runs; ++j) {
     const Eigen::MatrixXd draws = StandardNormalDraws(p.nx(), p.K, base_seed + j);
-    const Run closed = Execute(p, policy, r.sigma, draws, true);
-    const Run open = Execute(p, policy, r.sigma, draws, false);
+    const ExecutedRun closed = Execute(p, policy, r.sigma, draws, true);
+    const ExecutedRun open = Execute(p, policy, r.sigma, draws, false);
     nc.Add(closed.nmse);
     no.Add(open.nmse);
     cc.Add(closed.cost);

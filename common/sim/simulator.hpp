@@ -38,7 +38,7 @@ class TrackingPolicy {
 };
 
 /// One executed run.
-struct Run {
+struct ExecutedRun {
   Eigen::MatrixXd states;    ///< nx x (K+1), x_0 = the plan's start (no noise on x_0)
   Eigen::MatrixXd controls;  ///< nu x K, the controls actually applied (saturated)
   double cost = 0;           ///< J of the executed states and applied controls
@@ -48,7 +48,7 @@ struct Run {
 
 /// Executes the policy: x_{t+1} = f(x_t, u_t) + sigma * draws.col(t).
 /// @pre draws is nx x K.
-Run Execute(const PlanningProblem& problem, const TrackingPolicy& policy, double sigma,
+ExecutedRun Execute(const PlanningProblem& problem, const TrackingPolicy& policy, double sigma,
             const Eigen::MatrixXd& draws, bool closed_loop);
 
 /// NMSE in per cent: ||planned - executed||_F^2 / ||planned||_F^2 * 100.

@@ -31,7 +31,7 @@ TEST_F(Evaluation, WithoutNoiseBothLoopsReproduceTheNominal) {
   const TrackingPolicy policy(plan_->nominal, plan_->gains, problem_->u_min, problem_->u_max);
   const Eigen::MatrixXd draws = StandardNormalDraws(3, 20, 1);
   for (bool closed : {true, false}) {
-    const Run run = Execute(*problem_, policy, 0.0, draws, closed);
+    const ExecutedRun run = Execute(*problem_, policy, 0.0, draws, closed);
     EXPECT_LT((run.states - plan_->nominal.states).cwiseAbs().maxCoeff(), 1e-8);
     EXPECT_NEAR(run.cost, plan_->cost, 1e-7);
     EXPECT_LT(run.nmse, 1e-12);
@@ -41,9 +41,15 @@ TEST_F(Evaluation, WithoutNoiseBothLoopsReproduceTheNominal) {
 
 TEST_F(Evaluation, AppliedControlsAreSaturatedAtTheBounds) {
   const TrackingPolicy policy(plan_->nominal, plan_->gains, problem_->u_min, problem_->u_max);
-  const Run run = Execute(*problem_, policy, 0.3, StandardNormalDraws(3, 20, 9), true);
-  EXPECT_TRUE((run.controls.array().colwise() <= problem_->u_max.array()).all());
-  EXPECT_TRUE((run.controls.array().colwise() >= problem_->u_min.array()).all());
+  const ExecutedRun run = Execute(*problem_, policy, 0.3, StandardNormalDraws(3, 20, 9), true);
+  int saturated = 0;
+  for (int t = 0; t < 20; ++t) {
+    EXPECT_TRUE((run.controls.col(t).array() <= problem_->u_max.array()).all());
+    EXPECT_TRUE((run.controls.col(t).array() >= problem_->u_min.array()).all());
+    saturated += (run.controls.col(t).array() == problem_->u_max.array()).count() +
+                 (run.controls.col(t).array() == problem_->u_min.array()).count();
+  }
+  EXPECT_GT(saturated, 0);  // at this noise level the feedback does hit the bounds
   // The executed cost is recomputed from what was applied.
   EXPECT_NEAR(run.cost, Cost(*problem_, Trajectory{run.states, run.controls}), 1e-12);
 }
