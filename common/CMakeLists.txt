@@ -17,6 +17,9 @@ add_library(tlqr_core STATIC
   optimizer/ipopt_nlp.cpp
   optimizer/ipopt_optimizer.cpp
   optimizer/riccati_optimizer.cpp
+  optimizer/riccati_ipm.cpp
+  optimizer/riccati_ipm_eval.cpp
+  optimizer/riccati_linesearch.cpp
   lqr/tvlqr.cpp
   sim/simulator.cpp
   planner/planner.cpp

@@ -16,6 +16,8 @@
 /// Workspaces are sized per (K, nx, nu, obstacles) and reused: no allocation after setup.
 
 #include <Eigen/Core>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "optimizer/riccati_kkt.hpp"
@@ -72,27 +74,41 @@ class RiccatiIpm final : public RiccatiIpmBase {
   };
 
  private:
-  // riccati_ipm.cpp: setup, main loop, result.
+  enum class KktMode { kNewton, kLeastSquares, kRestoration };
+  enum class LsResult { kAccepted, kFailed };
+  struct ErrorTerms {
+    double dual = 0, primal = 0, compl_ = 0;  // max norms
+    double sum = 0, ysum = 0, zsum = 0;       // 1-norm of all residuals, of y, of z
+    int n = 0, ny = 0, nz = 0;
+  };
+
+  // riccati_ipm.cpp: setup, initialization, main loop, result.
   void Setup(const PlanningProblem& p);
   void Resize(Iterate& it) const;
   void InitPrimal(const InitialGuess& guess, bool warm);
   void InitDuals(const InitialGuess& guess, bool warm);
-  RiccatiCode Iterate_(const SolveOptions& options, SolveResult& out);
+  bool DeadlinePassed() const;
   void UpdateBarrier();
-  void Fill(SolveResult& out, RiccatiCode code) const;
+  RiccatiCode MainLoop();
+  void Fill(const PlanningProblem& p, SolveResult& out, RiccatiCode code);
+  std::string InfeasibleMessage(const PlanningProblem& p, const Trajectory& traj) const;
 
   // riccati_ipm_eval.cpp: function values, derivatives, errors, Newton step.
-  void EvalValues(const Iterate& it, Values& v) const;
+  void EvalValues(const Iterate& it, Values& v);
   void EvalDerivatives(const Iterate& it);
-  double BarrierError(double mu, double* unscaled_dual = nullptr) const;
+  void ComputeErrors(const Iterate& it, const Values& v, double mu, ErrorTerms& e);
+  double BarrierError(double mu);
   double PrimalDualError(const Iterate& it, const Values& v, double mu);
-  void AssembleHessian(const Iterate& it, bool least_squares);
+  void AssembleHessian(const Iterate& it, KktMode mode);
   void AssembleRhs(const Iterate& it, const std::vector<VecX>& c, const Eigen::VectorXd& dres,
-                   const VecX& term, bool least_squares);
-  bool ComputeStep(const Iterate& it, Iterate& step, bool least_squares);
-  bool FactorizeWithCorrection(bool least_squares);
-  void RecoverStep(const Iterate& it, Iterate& step, bool least_squares) const;
-  double GradBarrierTimesStep(const Iterate& it, const Iterate& step) const;
+                   const VecX& term, KktMode mode);
+  bool FactorizeWithCorrection(KktMode mode);
+  void RecoverStep(const Iterate& it, const Eigen::VectorXd& dres, Iterate& step,
+                   KktMode mode) const;
+  bool ComputeStep(const Iterate& it, Iterate& step, KktMode mode);
+  bool StepFinite(const Iterate& step) const;
+  void AcceptLeastSquaresMultipliers();
+  double GradBarrierTimesStep(const Iterate& it, const Iterate& step);
 
   // riccati_linesearch.cpp: fraction to boundary, filter line search, restoration.
   double PrimalFracToBound(const Iterate& it, const Iterate& step) const;
@@ -101,9 +117,8 @@ class RiccatiIpm final : public RiccatiIpmBase {
   void SetTrialDual(const Iterate& it, const Iterate& step, double alpha_primal,
                     double alpha_dual, Iterate& trial) const;
   void ResetDualsToBounds(Iterate& it) const;
-  enum class LsResult { kAccepted, kFailed };
   LsResult LineSearch();
-  bool Acceptable(double alpha_test, const Values& trial) const;
+  bool Acceptable(double alpha_test, const Values& trial);
   bool IsFtype(double alpha_test) const;
   bool ArmijoHolds(double alpha_test, const Values& trial) const;
   bool FilterAcceptable(double phi, double theta) const;
@@ -115,35 +130,35 @@ class RiccatiIpm final : public RiccatiIpmBase {
 
   // Problem (copied at setup so the solve does not chase pointers).
   const Model* model_ = nullptr;
-  int K_ = -1, nx_ = 0, nu_ = 0, n_obs_ = 0;
+  const SolveOptions* options_ = nullptr;
+  int K_ = -1, nx_ = 0, nu_ = 0, n_obs_ = -1;
   double dt_ = 0;
   bool terminal_ = false;
   VecX x0_, xg_, xlo_, xhi_;
   VecU ulo_, uhi_;
-  MatXX Q2_, Qf2_;  // 2 * s_f * Q, 2 * s_f * Qf
-  MatUU R2_;
-  MatXX Q_, Qf_;
-  MatUU R_;
-  std::vector<double> ocx_, ocy_, or2_;  // obstacle centres and r^2
+  MatXX Q_, Qf_, Q2_, Qf2_;  // Q2 = 2 s_f Q: gradient / Hessian weights of the scaled objective
+  MatUU R_, R2_;
+  std::vector<double> ocx_, ocy_, or2_;  // obstacle centres and squared radii
   double obj_scale_ = 1;
 
-  // Algorithm state.
-  Iterate cur_, trial_, step_, soc_step_, best_;
+  // Algorithm state and workspaces.
+  Iterate cur_, trial_, step_, soc_step_;
   Values vcur_, vtrial_;
+  ErrorTerms err_;  // of cur_, from the last BarrierError()
   RiccatiKkt<NX, NU> kkt_;
-  std::vector<VecX> cdir_, csoc_;  // KKT right-hand side c and SOC accumulator
-  Eigen::VectorXd dsoc_, gpos_x_, gpos_y_;  // obstacle residual accumulator and gradients
-  VecX tsoc_, tmpx_;
+  std::vector<VecX> csoc_;
+  Eigen::VectorXd dsoc_, gpos_x_, gpos_y_;  // SOC obstacle residual, obstacle gradients
+  VecX tsoc_, tmpx_, tmpx2_;
+  VecU tmpu_;
   MatZZ hess_;
-  Eigen::Matrix<double, T::kNxu, 1> zlam_;
   std::vector<std::pair<double, double>> filter_;  // (phi, theta)
-  double mu_ = 0.1, tau_ = 0.99, theta_max_ = -1, theta_min_ = -1;
-  double delta_w_ = 0, delta_w_last_ = 0, delta_c_ = 0, tol_ = 1e-9;
+  double mu_ = 0.1, tau_ = 0.99, theta_max_ = -1, theta_min_ = -1, tol_ = 1e-9;
+  double delta_w_ = 0, delta_w_last_ = 0, delta_c_ = 0, resto_zeta_ = 0;
   double ref_phi_ = 0, ref_theta_ = 0, ref_gd_ = 0;
-  int soft_resto_iters_ = 0, filter_rejects_ = 0, filter_resets_ = 0;
-  bool tiny_step_ = false, in_soft_resto_ = false;
-  int iterations_ = 0;
-  std::string fail_message_;
+  int soft_resto_iters_ = 0, filter_rejects_ = 0, filter_resets_ = 0, iterations_ = 0;
+  int resto_steps_ = 0;
+  bool tiny_step_ = false, in_soft_resto_ = false, last_rejection_filter_ = false;
+  bool accepted_from_trial_ = true;
 };
 
 }  // namespace tlqr::internal

@@ -17,11 +17,14 @@ void RiccatiIpm<NX, NU>::EvalValues(const Iterate& it, Values& v) {
     v.c[t] = it.x[t + 1] - tmpx_;
     theta += v.c[t].template lpNorm<1>();
     tmpx_ = it.x[t] - xg_;
-    cost += tmpx_.dot(Q_ * tmpx_) + it.u[t].dot(R_ * it.u[t]);
+    tmpx2_.noalias() = Q_ * tmpx_;
+    tmpu_.noalias() = R_ * it.u[t];
+    cost += tmpx_.dot(tmpx2_) + it.u[t].dot(tmpu_);
     bar += BoxBarrier(it.u[t], ulo_, uhi_, mu_);
   }
   tmpx_ = it.x[K_] - xg_;
-  cost += tmpx_.dot(Qf_ * tmpx_);
+  tmpx2_.noalias() = Qf_ * tmpx_;
+  cost += tmpx_.dot(tmpx2_);
   if (terminal_) {
     v.term = tmpx_;
     theta += tmpx_.template lpNorm<1>();
@@ -54,24 +57,29 @@ void RiccatiIpm<NX, NU>::EvalDerivatives(const Iterate& it) {
   }
 }
 
-// Ipopt's optimality error E_mu (scaled by s_d, s_c); mu = 0 gives the NLP error.
+// Residuals of the primal-dual equations at `it` (Jacobians of `it` in kkt_.A, kkt_.B).
 template <int NX, int NU>
-double RiccatiIpm<NX, NU>::BarrierError(double mu, double* unscaled_dual) {
-  const Iterate& it = cur_;
-  double dual = 0, compl_ = 0, primal = 0, ysum = 0, zsum = 0;
-  int ny = 0, nz = 0;
+void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, double mu,
+                                       ErrorTerms& e) {
+  e = ErrorTerms{};
+  auto dual = [&](double r) { e.dual = std::max(e.dual, std::abs(r)), e.sum += std::abs(r), ++e.n; };
+  auto primal = [&](double r) {
+    e.primal = std::max(e.primal, std::abs(r)), e.sum += std::abs(r), ++e.n;
+  };
   for (int t = 0; t < K_; ++t) {
     tmpu_.noalias() = R2_ * it.u[t];
     tmpu_.noalias() -= kkt_.B[t].transpose() * it.lam[t];
     tmpu_ += it.zuu[t] - it.zul[t];
-    dual = std::max(dual, tmpu_.template lpNorm<Eigen::Infinity>());
-    compl_ = std::max(compl_, BoxCompl(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], mu, zsum, nz));
-    primal = std::max(primal, vcur_.c[t].template lpNorm<Eigen::Infinity>());
-    ysum += it.lam[t].template lpNorm<1>();
-    ny += nx_;
+    for (int i = 0; i < nu_; ++i) dual(tmpu_(i));
+    for (int i = 0; i < nx_; ++i) primal(v.c[t](i));
+    e.compl_ = std::max(e.compl_, BoxCompl(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], mu, e.sum,
+                                           e.zsum, e.nz));
+    e.ysum += it.lam[t].template lpNorm<1>();
+    e.ny += nx_;
   }
   for (int t = 1; t <= K_; ++t) {
-    tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * (it.x[t] - xg_);
+    tmpx2_ = it.x[t] - xg_;
+    tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     tmpx_ += it.lam[t - 1] + it.zxu[t] - it.zxl[t];
     if (t < K_) tmpx_.noalias() -= kkt_.A[t].transpose() * it.lam[t];
     if (t == K_ && terminal_) tmpx_ += it.nu;
@@ -79,52 +87,75 @@ double RiccatiIpm<NX, NU>::BarrierError(double mu, double* unscaled_dual) {
       const int o = (t - 1) * n_obs_ + j;
       tmpx_(0) += gpos_x_(o) * it.yd(o);
       tmpx_(1) += gpos_y_(o) * it.yd(o);
-      dual = std::max(dual, std::abs(it.yd(o) + it.v(o)));
-      compl_ = std::max(compl_, std::abs(it.v(o) * it.sig(o) - mu));
-      primal = std::max(primal, std::abs(vcur_.dres(o)));
-      ysum += std::abs(it.yd(o)), zsum += it.v(o);
-      ++ny, ++nz;
+      dual(it.yd(o) + it.v(o));
+      primal(v.dres(o));
+      const double r = std::abs(it.v(o) * it.sig(o) - mu);
+      e.compl_ = std::max(e.compl_, r), e.sum += r;
+      e.ysum += std::abs(it.yd(o)), e.zsum += it.v(o);
+      ++e.ny, ++e.nz;
     }
-    dual = std::max(dual, tmpx_.template lpNorm<Eigen::Infinity>());
-    compl_ = std::max(compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, zsum, nz));
+    for (int i = 0; i < nx_; ++i) dual(tmpx_(i));
+    e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, e.sum,
+                                           e.zsum, e.nz));
   }
   if (terminal_) {
-    primal = std::max(primal, vcur_.term.template lpNorm<Eigen::Infinity>());
-    ysum += it.nu.template lpNorm<1>();
-    ny += nx_;
+    for (int i = 0; i < nx_; ++i) primal(v.term(i));
+    e.ysum += it.nu.template lpNorm<1>();
+    e.ny += nx_;
   }
+  e.n += e.nz;
+}
+
+// Ipopt's optimality error E_mu of the current iterate (scaled by s_d, s_c); mu = 0 gives
+// the error of the problem itself.
+template <int NX, int NU>
+double RiccatiIpm<NX, NU>::BarrierError(double mu) {
+  ComputeErrors(cur_, vcur_, mu, err_);
   constexpr double kSmax = 100;
-  const double sd = std::max(kSmax, (ysum + zsum) / std::max(1, ny + nz)) / kSmax;
-  const double sc = std::max(kSmax, zsum / std::max(1, nz)) / kSmax;
-  if (unscaled_dual) *unscaled_dual = dual / obj_scale_;
-  last_primal_inf_ = primal;
-  last_compl_ = compl_;
-  return std::max({dual / sd, primal, compl_ / sc});
+  const double sd = std::max(kSmax, (err_.ysum + err_.zsum) / std::max(1, err_.ny + err_.nz)) / kSmax;
+  const double sc = std::max(kSmax, err_.zsum / std::max(1, err_.nz)) / kSmax;
+  return std::max({err_.dual / sd, err_.primal, err_.compl_ / sc});
 }
 
 template <int NX, int NU>
-void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, bool least_squares) {
+double RiccatiIpm<NX, NU>::PrimalDualError(const Iterate& it, const Values& v, double mu) {
+  ErrorTerms e;
+  ComputeErrors(it, v, mu, e);
+  return e.sum / std::max(1, e.n);
+}
+
+// Newton: exact Hessian of the Lagrangian plus Sigma; least squares: identity (Ipopt's
+// multiplier estimate); restoration: zeta I + Sigma (Gauss-Newton on the constraints).
+template <int NX, int NU>
+void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
+  const bool ls = mode == KktMode::kLeastSquares, newton = mode == KktMode::kNewton;
+  const double diag = ls ? 1.0 : resto_zeta_;
   for (int t = 0; t <= K_; ++t) {
     auto& Hxx = kkt_.Hxx[t];
-    if (least_squares) {
+    if (!newton) {
       Hxx.setIdentity(nx_, nx_);
-      if (t < K_) kkt_.Huu[t].setIdentity(nu_, nu_), kkt_.Hxu[t].setZero(nx_, nu_);
+      Hxx *= diag;
+      if (t < K_) {
+        kkt_.Huu[t].setIdentity(nu_, nu_);
+        kkt_.Huu[t] *= diag;
+        kkt_.Hxu[t].setZero(nx_, nu_);
+      }
     } else if (t < K_) {
       model_->WeightedHessian(dt_, it.x[t], it.u[t], it.lam[t], hess_);
       Hxx = Q2_ - hess_.topLeftCorner(nx_, nx_);
       kkt_.Hxu[t] = -hess_.topRightCorner(nx_, nu_);
       kkt_.Huu[t] = R2_ - hess_.bottomRightCorner(nu_, nu_);
-      BoxSigma(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], kkt_.Huu[t]);
     } else {
       Hxx = Qf2_;
     }
+    if (t < K_ && !ls) BoxSigma(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], kkt_.Huu[t]);
     if (t == 0) continue;
-    if (!least_squares) BoxSigma(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], Hxx);
+    if (!ls) BoxSigma(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], Hxx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
-      const double ds = least_squares ? 1.0 : it.v(o) / it.sig(o);
+      const double ds = ls ? 1.0 : it.v(o) / it.sig(o);
       const double gx = gpos_x_(o), gy = gpos_y_(o);
-      const double curv = least_squares ? 0.0 : 2 * it.yd(o);
+      const double curv = newton ? 2 * it.yd(o) : 0.0;
       Hxx(0, 0) += ds * gx * gx + curv;
       Hxx(1, 1) += ds * gy * gy + curv;
       Hxx(0, 1) += ds * gx * gy;
@@ -134,49 +165,51 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, bool least_squares) 
 }
 
 // Right-hand side for constraint residuals (c, dres, term); the gradient is that of the
-// barrier function (or of f - z for the least-squares multipliers), with the obstacle
-// slacks condensed: g_x += J_d' (D_s r_d + grad_sigma phi).
+// barrier function (without the objective in restoration; f - z for the least-squares
+// multipliers), with the obstacle slacks condensed: g_x += J_d' (D_s r_d + grad_sigma phi).
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>& c,
                                      const Eigen::VectorXd& dres, const VecX& term,
-                                     bool least_squares) {
-  const double mu = least_squares ? 0.0 : mu_;
+                                     KktMode mode) {
+  const bool ls = mode == KktMode::kLeastSquares, obj = mode != KktMode::kRestoration;
+  const double mu = mu_;
   for (int t = 0; t < K_; ++t) {
-    kkt_.e[t] = least_squares ? VecX::Zero(nx_) : VecX(-c[t]);
+    if (ls) kkt_.e[t].setZero();
+    else kkt_.e[t] = -c[t];
     auto& gu = kkt_.gu[t];
-    gu.noalias() = R2_ * it.u[t];
-    if (least_squares) gu += it.zuu[t] - it.zul[t];
+    if (obj) gu.noalias() = R2_ * it.u[t];
+    else gu.setZero();
+    if (ls) gu += it.zuu[t] - it.zul[t];
     else BoxGradient(it.u[t], ulo_, uhi_, mu, gu);
   }
   for (int t = 1; t <= K_; ++t) {
     auto& gx = kkt_.gx[t];
-    gx.noalias() = (t < K_ ? Q2_ : Qf2_) * (it.x[t] - xg_);
-    if (least_squares) gx += it.zxu[t] - it.zxl[t];
+    tmpx2_ = it.x[t] - xg_;
+    if (obj) gx.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
+    else gx.setZero();
+    if (ls) gx += it.zxu[t] - it.zxl[t];
     else BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
-      const double w = least_squares
-                           ? -it.v(o)
-                           : it.v(o) / it.sig(o) * dres(o) - mu / it.sig(o) + kKappaD * mu;
+      const double w = ls ? -it.v(o)
+                          : it.v(o) / it.sig(o) * dres(o) - mu / it.sig(o) + kKappaD * mu;
       gx(0) += gpos_x_(o) * w;
       gx(1) += gpos_y_(o) * w;
     }
   }
   kkt_.terminal = terminal_;
-  if (terminal_) {
-    kkt_.r_T = least_squares ? VecX::Zero(nx_) : term;
-    kkt_.nu_cur = least_squares ? VecX::Zero(nx_) : it.nu;
-  }
+  if (terminal_ && ls) kkt_.r_T.setZero(), kkt_.nu_cur.setZero();
+  if (terminal_ && !ls) kkt_.r_T = term, kkt_.nu_cur = it.nu;
 }
 
 // Ipopt's inertia correction: delta_w = 0 first, then from 1e-4 (or a third of the last
 // one) up by 100 (first time) or 8 until every Quu_t > 0.
 template <int NX, int NU>
-bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(bool least_squares) {
+bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(KktMode mode) {
   double delta = 0;
   bool ok = kkt_.Factorize(0);
   while (!ok) {
-    if (least_squares) return false;
+    if (mode != KktMode::kNewton) return false;
     if (delta == 0) delta = delta_w_last_ == 0 ? 1e-4 : std::max(1e-20, delta_w_last_ / 3);
     else delta *= (delta_w_last_ == 0 || 1e5 * delta_w_last_ < delta) ? 100 : 8;
     if (delta > 1e20) return false;
@@ -195,16 +228,19 @@ bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(bool least_squares) {
 
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& dres,
-                                     Iterate& s, bool least_squares) const {
+                                     Iterate& s, KktMode mode) const {
+  const bool least_squares = mode == KktMode::kLeastSquares;
   const double mu = mu_;
   s.x[0].setZero(nx_);
   for (int t = 0; t < K_; ++t) {
     s.u[t] = kkt_.du[t];
     s.x[t + 1] = kkt_.dx[t + 1];
-    s.lam[t] = kkt_.lam[t] - (least_squares ? VecX::Zero(nx_) : it.lam[t]);
+    s.lam[t] = kkt_.lam[t];
+    if (!least_squares) s.lam[t] -= it.lam[t];
     if (!least_squares) BoxDual(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], s.u[t], mu, s.zul[t], s.zuu[t]);
   }
-  if (terminal_) s.nu = kkt_.nu - (least_squares ? VecX::Zero(nx_) : it.nu);
+  if (terminal_) s.nu = kkt_.nu;
+  if (terminal_ && !least_squares) s.nu -= it.nu;
   for (int t = 1; t <= K_; ++t) {
     if (!least_squares) BoxDual(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], s.x[t], mu, s.zxl[t], s.zxu[t]);
     for (int j = 0; j < n_obs_; ++j) {
@@ -224,13 +260,13 @@ void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& d
 }
 
 template <int NX, int NU>
-bool RiccatiIpm<NX, NU>::ComputeStep(const Iterate& it, Iterate& step, bool least_squares) {
-  AssembleHessian(it, least_squares);
-  AssembleRhs(it, vcur_.c, vcur_.dres, vcur_.term, least_squares);
-  if (!FactorizeWithCorrection(least_squares)) return false;
+bool RiccatiIpm<NX, NU>::ComputeStep(const Iterate& it, Iterate& step, KktMode mode) {
+  AssembleHessian(it, mode);
+  AssembleRhs(it, vcur_.c, vcur_.dres, vcur_.term, mode);
+  if (!FactorizeWithCorrection(mode)) return false;
   kkt_.Solve();
-  RecoverStep(it, vcur_.dres, step, least_squares);
-  return true;
+  RecoverStep(it, vcur_.dres, step, mode);
+  return StepFinite(step);
 }
 
 template <int NX, int NU>
@@ -242,7 +278,8 @@ double RiccatiIpm<NX, NU>::GradBarrierTimesStep(const Iterate& it, const Iterate
     gd += tmpu_.dot(s.u[t]);
   }
   for (int t = 1; t <= K_; ++t) {
-    tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * (it.x[t] - xg_);
+    tmpx2_ = it.x[t] - xg_;
+    tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     BoxGradient(it.x[t], xlo_, xhi_, mu_, tmpx_);
     gd += tmpx_.dot(s.x[t]);
     for (int j = 0; j < n_obs_; ++j) {
@@ -251,6 +288,34 @@ double RiccatiIpm<NX, NU>::GradBarrierTimesStep(const Iterate& it, const Iterate
     }
   }
   return gd;
+}
+
+template <int NX, int NU>
+bool RiccatiIpm<NX, NU>::StepFinite(const Iterate& s) const {
+  double sum = s.sig.sum() + s.yd.sum() + s.v.sum();
+  for (int t = 0; t < K_; ++t) {
+    sum += s.u[t].sum() + s.x[t + 1].sum() + s.lam[t].sum() + s.zul[t].sum() + s.zuu[t].sum() +
+           s.zxl[t + 1].sum() + s.zxu[t + 1].sum();
+  }
+  if (terminal_) sum += s.nu.sum();
+  return std::isfinite(sum);
+}
+
+// Takes lam, yd, nu from a least-squares step (Ipopt: reset to 0 when above 1e3).
+template <int NX, int NU>
+void RiccatiIpm<NX, NU>::AcceptLeastSquaresMultipliers() {
+  double m = step_.yd.size() ? step_.yd.cwiseAbs().maxCoeff() : 0.0;
+  for (int t = 0; t < K_; ++t) m = std::max(m, step_.lam[t].cwiseAbs().maxCoeff());
+  if (terminal_) m = std::max(m, step_.nu.cwiseAbs().maxCoeff());
+  const bool keep = m <= 1e3;
+  for (int t = 0; t < K_; ++t) {
+    if (keep) cur_.lam[t] = step_.lam[t];
+    else cur_.lam[t].setZero();
+  }
+  if (keep) cur_.yd = step_.yd;
+  else cur_.yd.setZero();
+  if (terminal_ && keep) cur_.nu = step_.nu;
+  if (terminal_ && !keep) cur_.nu.setZero();
 }
 
 template class RiccatiIpm<3, 2>;

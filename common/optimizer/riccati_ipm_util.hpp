@@ -46,20 +46,19 @@ void BoxSigma(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, H&
   }
 }
 
-/// max |z * slack - mu| over present bounds; accumulates sum z and their count.
+/// max |z * slack - mu| over present bounds; accumulates sum |z * slack - mu|, sum z and
+/// the number of bounds.
 template <class V>
 double BoxCompl(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, double mu,
-                double& zsum, int& nz) {
+                double& sum, double& zsum, int& nz) {
   double e = 0;
+  auto add = [&](double z, double s) {
+    const double r = std::abs(z * s - mu);
+    e = std::fmax(e, r), sum += r, zsum += z, ++nz;
+  };
   for (int i = 0; i < x.size(); ++i) {
-    if (std::isfinite(lo(i))) {
-      e = std::fmax(e, std::abs(zl(i) * (x(i) - lo(i)) - mu));
-      zsum += zl(i), ++nz;
-    }
-    if (std::isfinite(hi(i))) {
-      e = std::fmax(e, std::abs(zu(i) * (hi(i) - x(i)) - mu));
-      zsum += zu(i), ++nz;
-    }
+    if (std::isfinite(lo(i))) add(zl(i), x(i) - lo(i));
+    if (std::isfinite(hi(i))) add(zu(i), hi(i) - x(i));
   }
   return e;
 }

@@ -46,7 +46,7 @@ class RiccatiKkt {
   using MatUU = typename T::MatUU;
 
   /// Sizes every stage; allocates only when (K, nx, nu) differ from the last call.
-  void Resize(int K, int nx, int nu);
+  void Resize(int K, int nx, int nm);
   int K() const { return K_; }
 
   /// Backward matrix sweep with delta_w added to the whole Hessian diagonal.
@@ -90,27 +90,26 @@ class RiccatiKkt {
 };
 
 template <int NX, int NU>
-void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nu) {
-  if (K == K_ && nx == nx_ && nu == nu_) return;
-  K_ = K, nx_ = nx, nu_ = nu;
+void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
+  if (K == K_ && nx == nx_ && nm == nu_) return;
+  K_ = K, nx_ = nx, nu_ = nm;
   auto mats = [](auto& v, int n, int r, int c) {
     v.resize(n);
     for (auto& m : v) m.setZero(r, c);
   };
-  mats(A, K, nx, nx), mats(Hxx, K + 1, nx, nx), mats(B, K, nx, nu), mats(Hxu, K, nx, nu);
-  mats(Huu, K, nu, nu), mats(gx, K + 1, nx, 1), mats(e, K, nx, 1), mats(gu, K, nu, 1);
-  mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nu, 1);
+  mats(A, K, nx, nx), mats(Hxx, K + 1, nx, nx), mats(B, K, nx, nm), mats(Hxu, K, nx, nm);
+  mats(Huu, K, nm, nm), mats(gx, K + 1, nx, 1), mats(e, K, nx, 1), mats(gu, K, nm, 1);
+  mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nm, 1);
   mats(P_, K + 1, nx, nx), mats(Gam_, K + 1, nx, nx), mats(p_, K + 1, nx, 1);
-  mats(Kfb_, K, nu, nx), mats(Knu_, K, nu, nx), mats(kff_, K, nu, 1);
-  llt_.assign(K, Eigen::LLT<MatUU>(nu));
-  for (auto& l : llt_) l.compute(MatUU::Identity(nu, nu));
-  schur_ = Eigen::LLT<MatXX>(nx);
+  mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1);
+  llt_.resize(K);
+  for (auto& l : llt_) l.compute(MatUU::Identity(nm, nm));
   schur_.compute(MatXX::Identity(nx, nx));
   r_T.setZero(nx), nu_cur.setZero(nx), nu.setZero(nx);
   M_.setZero(nx, nx), PA_.setZero(nx, nx), Qxx_.setZero(nx, nx), Cl_.setZero(nx, nx);
-  S_.setZero(nx, nx), PB_.setZero(nx, nu), BG_.setZero(nx, nu), Qux_.setZero(nu, nx);
-  BtG_.setZero(nu, nx), Quu_.setZero(nu, nu), pe_.setZero(nx), rhs_.setZero(nx);
-  qu_.setZero(nu);
+  S_.setZero(nx, nx), PB_.setZero(nx, nm), BG_.setZero(nx, nm), Qux_.setZero(nm, nx);
+  BtG_.setZero(nm, nx), Quu_.setZero(nm, nm), pe_.setZero(nx), rhs_.setZero(nx);
+  qu_.setZero(nm);
 }
 
 template <int NX, int NU>

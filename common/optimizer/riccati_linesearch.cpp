@@ -159,9 +159,9 @@ bool RiccatiIpm<NX, NU>::TrySoc(double alpha_max, double& alpha) {
     for (int t = 0; t < K_; ++t) csoc_[t] = a_soc * csoc_[t] + vtrial_.c[t];
     dsoc_ = a_soc * dsoc_ + vtrial_.dres;
     if (terminal_) tsoc_ = a_soc * tsoc_ + vtrial_.term;
-    AssembleRhs(cur_, csoc_, dsoc_, tsoc_, false);
+    AssembleRhs(cur_, csoc_, dsoc_, tsoc_, KktMode::kNewton);
     kkt_.Solve();
-    RecoverStep(cur_, dsoc_, soc_step_, false);
+    RecoverStep(cur_, dsoc_, soc_step_, KktMode::kNewton);
     a_soc = PrimalFracToBound(cur_, soc_step_);
     SetTrialPrimal(cur_, soc_step_, a_soc, trial_);
     EvalValues(trial_, vtrial_);
@@ -184,11 +184,12 @@ bool RiccatiIpm<NX, NU>::TinyStep() const {
   }
   for (int o = 0; o < cur_.sig.size(); ++o)
     m = std::max(m, std::abs(step_.sig(o)) / (1 + std::abs(cur_.sig(o))));
-  return m <= 10 * kEps && last_primal_inf_ < 1e-4;
+  return m <= 10 * kEps && err_.primal < 1e-4;
 }
 
 template <int NX, int NU>
 typename RiccatiIpm<NX, NU>::LsResult RiccatiIpm<NX, NU>::LineSearch() {
+  accepted_from_trial_ = true;
   ref_theta_ = vcur_.theta;
   ref_phi_ = vcur_.barrier;
   ref_gd_ = GradBarrierTimesStep(cur_, step_);
@@ -257,6 +258,46 @@ bool RiccatiIpm<NX, NU>::SoftRestoration() {
   const double trial_err = PrimalDualError(trial_, vtrial_, mu_);
   EvalDerivatives(cur_);  // PrimalDualError evaluated the trial Jacobians
   return trial_err <= kSoftRestoFactor * cur_err;
+}
+
+// Feasibility restoration: Gauss-Newton steps toward the linearized constraints, kept in
+// the interior by the barrier, each reducing theta, until theta has dropped by 10% and the
+// point is acceptable to the filter (augmented by the point where restoration started).
+// Failure means no step reduces the constraint violation: local infeasibility.
+template <int NX, int NU>
+bool RiccatiIpm<NX, NU>::Restoration() {
+  AugmentFilter();
+  accepted_from_trial_ = false;
+  in_soft_resto_ = false, soft_resto_iters_ = 0;
+  const double theta0 = vcur_.theta;
+  resto_zeta_ = std::sqrt(mu_);
+  for (int r = 0; r < kMaxRestoIters; ++r) {
+    if (DeadlinePassed()) return false;
+    if (!ComputeStep(cur_, step_, KktMode::kRestoration)) return false;
+    const double amax = PrimalFracToBound(cur_, step_);
+    bool accept = false;
+    double alpha = amax;
+    for (; alpha > 1e-10; alpha *= 0.5) {
+      SetTrialPrimal(cur_, step_, alpha, trial_);
+      EvalValues(trial_, vtrial_);
+      if ((accept = vtrial_.finite && vtrial_.theta <= (1 - 1e-4 * alpha) * vcur_.theta)) break;
+    }
+    if (!accept) return false;
+    SetTrialDual(cur_, step_, alpha, DualFracToBound(cur_, step_), trial_);
+    for (int t = 0; t < K_; ++t) trial_.lam[t] = cur_.lam[t];
+    trial_.yd = cur_.yd;
+    trial_.nu = cur_.nu;
+    std::swap(cur_, trial_);
+    std::swap(vcur_, vtrial_);
+    EvalDerivatives(cur_);
+    ++resto_steps_;
+    if (vcur_.theta <= 0.9 * theta0 && FilterAcceptable(vcur_.barrier, vcur_.theta)) {
+      // Back to the problem: multipliers by least squares, as after Ipopt's restoration.
+      if (ComputeStep(cur_, step_, KktMode::kLeastSquares)) AcceptLeastSquaresMultipliers();
+      return true;
+    }
+  }
+  return false;
 }
 
 template class RiccatiIpm<3, 2>;
