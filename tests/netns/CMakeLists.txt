@@ -1,0 +1,22 @@
+# Network-namespace hosts (issue 6): tests/netns/netns.sh makes them; these tests need root
+# (they exit 77, skipped, without it). Label `netns`.
+add_test(NAME netns.selftest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_selftest.sh)
+set_tests_properties(netns.selftest PROPERTIES
+  LABELS netns TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# The compose scenario on namespace hosts, with the programs of this build.
+foreach(scenario restart faults)
+  if(scenario STREQUAL "restart")
+    set(name netns.replan_restart)
+  else()
+    set(name netns.faults)
+  endif()
+  add_test(NAME ${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh
+            --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
+            --request ${PROJECT_SOURCE_DIR}/docker/request.json
+            --scenario ${scenario}
+            --log-dir ${CMAKE_CURRENT_BINARY_DIR}/${scenario})
+  set_tests_properties(${name} PROPERTIES
+    LABELS netns TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endforeach()
