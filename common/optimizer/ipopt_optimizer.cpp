@@ -2,6 +2,7 @@
 // sparsity layout cached per problem shape.
 #include <IpIpoptApplication.hpp>
 #include <cmath>
+#include <mutex>
 
 #include "optimizer/ipopt_nlp.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
@@ -34,6 +35,13 @@ const char* RawName(ApplicationReturnStatus code) {
     case Ipopt::Internal_Error: return "Internal_Error";
   }
   return "Unknown_Return_Code";
+}
+
+// Debian's Ipopt 3.11.9 links sequential MUMPS, which keeps global state: two solves at
+// once in one process corrupt each other. Every Ipopt solve in the process takes this lock.
+std::mutex& IpoptProcessLock() {
+  static std::mutex m;
+  return m;
 }
 
 constexpr char kInfeasibleHint[] =
@@ -114,6 +122,7 @@ class IpoptOptimizer final : public TrajectoryOptimizer {
     Ipopt::SmartPtr<internal::TrajectoryNlp> nlp =
         new internal::TrajectoryNlp(problem, layout_, guess, options, result);
     ApplicationReturnStatus code;
+    std::lock_guard lock(IpoptProcessLock());
     try {
       code = app_->OptimizeTNLP(GetRawPtr(nlp));
     } catch (const std::exception&) {

@@ -5,8 +5,9 @@
 /// Riccati-structured interior point (riccati_optimizer.cpp).
 ///
 /// An optimizer object owns its workspaces and reuses them across Solve() calls; it is not
-/// thread-safe (the Ipopt backend is not even safe with a second Ipopt instance in another
-/// thread of the same process: Debian's sequential MUMPS). Use one per thread / process.
+/// thread-safe: use one per thread. Ipopt solves are additionally serialized process-wide
+/// (Debian's sequential MUMPS corrupts concurrent solves), so Ipopt parallelism needs
+/// separate processes; the Riccati backend runs concurrently in threads.
 
 #include <Eigen/Core>
 #include <chrono>

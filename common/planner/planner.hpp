@@ -4,9 +4,9 @@
 /// trajectory (PROBLEM.md section 2) from one or more initial guesses, computes the TV-LQR
 /// gain schedule (section 3) and, when asked, the predicted tracking covariance (Lemma 1).
 ///
-/// A Planner owns one optimizer of each backend and reuses them; it is not thread-safe and,
-/// because of Debian's sequential MUMPS, no two Planners may solve with Ipopt at the same
-/// time in one process. Run one Planner per process for parallel solves.
+/// A Planner owns one optimizer of each backend and reuses them; it is not thread-safe (one
+/// per thread). Ipopt solves are serialized process-wide (Debian's sequential MUMPS), so
+/// parallel Ipopt solves need one Planner per process; Riccati solves run in parallel.
 
 #include <chrono>
 #include <memory>
