@@ -362,6 +362,7 @@ ReplanEvent ToReplanEvent(const tlqr_idl_ReplanEvent& s) {
   switch (s.kind) {
     case tlqr_idl_REPLAN_TRIGGERED: e.kind = ReplanEventKind::kTriggered; break;
     case tlqr_idl_REPLAN_PUBLISHED: e.kind = ReplanEventKind::kPublished; break;
+    case tlqr_idl_REPLAN_SKIPPED: e.kind = ReplanEventKind::kSkipped; break;
     default: e.kind = ReplanEventKind::kFailed; break;
   }
   e.from_revision = s.from_revision;

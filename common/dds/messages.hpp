@@ -41,7 +41,9 @@ struct TrackingReport {
   double error = 0;         ///< the client's tracking error at this step
 };
 
-enum class ReplanEventKind { kTriggered, kPublished, kFailed };
+/// For every report above its threshold the monitor publishes kTriggered then kPublished or
+/// kFailed, or kSkipped (with the reason) when it does not replan.
+enum class ReplanEventKind { kTriggered, kPublished, kFailed, kSkipped };
 
 /// What the replanning monitor decided, monitor -> anyone.
 struct ReplanEvent {

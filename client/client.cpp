@@ -1,0 +1,251 @@
+#include "client.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "dds/mapping.hpp"
+#include "dds/topics.hpp"
+
+namespace tlqr::client {
+
+namespace {
+constexpr dds_attach_t kPlans = 1, kEvents = 2, kStop = 3;
+constexpr size_t kMaxReplies = 4096;
+
+template <class Sample>
+bool SameClient(const void* sample, void* id) {
+  return std::strcmp(static_cast<const Sample*>(sample)->client_id,
+                     static_cast<const std::string*>(id)->c_str()) == 0;
+}
+}  // namespace
+
+std::string NewId(const std::string& prefix) {
+  static std::atomic<unsigned> counter{0};
+  static const unsigned salt = std::random_device{}();
+  char host[64] = {};
+  gethostname(host, sizeof host - 1);
+  return prefix + host + "-" + std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" +
+         std::to_string(salt % 100000);
+}
+
+int ExitCode(Status status) {
+  switch (status) {
+    case Status::kOk: return 0;
+    case Status::kInvalidRequest: return 2;
+    case Status::kInfeasible: return 3;
+    case Status::kMaxIterations: return 4;
+    case Status::kTimeout: return 5;
+    case Status::kBusy: return 6;
+    case Status::kInternalError: return 7;
+  }
+  return 7;
+}
+
+struct Client::Impl {
+  std::string id;
+  ClientOptions options;
+  const dds::Participant& participant;
+  dds::Topic<tlqr_idl_PlanRequest> request_topic;
+  dds::Topic<tlqr_idl_Plan> plan_topic;
+  dds::Topic<tlqr_idl_TrackingReport> report_topic;
+  dds::Topic<tlqr_idl_ReplanEvent> event_topic;
+  dds::Writer<tlqr_idl_PlanRequest> requests;
+  dds::Writer<tlqr_idl_TrackingReport> reports;
+  std::optional<dds::Reader<tlqr_idl_Plan>> plans;
+  std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
+  dds::GuardCondition stop;
+
+  mutable std::mutex mutex;
+  std::condition_variable changed;
+  std::map<std::string, dds::PlanMessage> replies;  // first reply per request id
+  std::map<std::string, int> reply_counts;
+  std::map<std::string, dds::PlanMessage> revisions;  // newest revision per plan id
+  std::optional<dds::PlanMessage> latest;
+  std::vector<dds::ReplanEvent> new_events;
+  std::atomic<bool> server_seen{false};
+  std::thread thread;
+
+  Impl(const dds::Participant& p, ClientOptions o)
+      : id(o.client_id.empty() ? NewId() : o.client_id), options(std::move(o)), participant(p),
+        request_topic(p), plan_topic(p), report_topic(p), event_topic(p),
+        requests(p, request_topic, dds::qos::RequestWriter()),
+        reports(p, report_topic, dds::qos::Tracking()), stop(p) {
+    // Filters on this client's own topic objects: other clients' plans never reach us.
+    plan_topic.SetFilter(&SameClient<tlqr_idl_Plan>, &id);
+    event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
+    plans.emplace(p, plan_topic, dds::qos::PlanReader());
+    events.emplace(p, event_topic, dds::qos::ReplanEvent());
+    thread = std::thread([this] { Loop(); });
+  }
+
+  ~Impl() {
+    stop.Trigger();
+    thread.join();
+  }
+
+  void Loop() {
+    dds::WaitSet waitset(participant);
+    waitset.Attach(plans->read_condition(), kPlans);
+    waitset.Attach(events->read_condition(), kEvents);
+    waitset.Attach(stop.get(), kStop);
+    while (!stop.triggered()) {
+      waitset.WaitForever();
+      plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+        try {
+          OnPlan(dds::ToPlanMessage(s));
+        } catch (const std::exception&) {
+          // A malformed plan is not ours to answer; the request will time out and retry.
+        }
+      });
+      events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) {
+        {
+          std::lock_guard lock(mutex);
+          new_events.push_back(dds::ToReplanEvent(s));
+          if (new_events.size() > kMaxReplies) new_events.erase(new_events.begin());
+        }
+        changed.notify_all();
+      });
+    }
+  }
+
+  void OnPlan(dds::PlanMessage m) {
+    {
+      std::lock_guard lock(mutex);
+      if (m.plan.revision == 0) {
+        ++reply_counts[m.request_id];
+        if (replies.size() >= kMaxReplies) replies.erase(replies.begin());
+        replies.try_emplace(m.request_id, m);
+      }
+      auto& newest = revisions[m.plan.plan_id];
+      if (newest.plan.plan_id.empty() || m.plan.revision > newest.plan.revision) newest = m;
+      if (revisions.size() > kMaxReplies) revisions.erase(revisions.begin());
+      latest = std::move(m);
+    }
+    changed.notify_all();
+  }
+};
+
+Client::Client(const dds::Participant& participant, ClientOptions options)
+    : impl_(std::make_unique<Impl>(participant, std::move(options))) {}
+
+Client::~Client() = default;
+
+const std::string& Client::id() const { return impl_->id; }
+
+bool Client::WaitForServer(std::chrono::milliseconds timeout) {
+  if (impl_->server_seen) return true;
+  const auto deadline = Clock::now() + timeout;
+  const bool ok = impl_->requests.WaitForReaders(1, timeout) &&
+                  impl_->plans->WaitForWriters(
+                      1, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+  impl_->server_seen = ok;
+  return ok;
+}
+
+std::string Client::Send(const Request& request, const std::string& request_id) {
+  dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request};
+  impl_->requests.Write(dds::RequestSample(m).get());
+  return m.request_id;
+}
+
+std::optional<dds::PlanMessage> Client::WaitReply(const std::string& request_id,
+                                                  Clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  if (!impl_->changed.wait_until(lock, deadline, [&] { return impl_->replies.count(request_id) > 0; })) {
+    return std::nullopt;
+  }
+  return impl_->replies.at(request_id);
+}
+
+int Client::ReplyCount(const std::string& request_id) const {
+  std::lock_guard lock(impl_->mutex);
+  auto it = impl_->reply_counts.find(request_id);
+  return it == impl_->reply_counts.end() ? 0 : it->second;
+}
+
+dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOptions& options) {
+  const auto start = Clock::now();
+  const auto deadline = start + options.timeout;
+  if (!WaitForServer(std::min(options.timeout, impl_->options.discovery_timeout))) {
+    dds::PlanMessage m;
+    m.plan = Plan::Failure(Status::kTimeout,
+                           "no tlqr_server found in DDS domain " + std::to_string(impl_->participant.domain()) +
+                               " (config " + impl_->participant.config_source() +
+                               "); start one, or check --domain / --dds-config");
+    return m;
+  }
+  const int attempts = std::max(1, options.retries + 1);
+  const auto share = (deadline - Clock::now()) / attempts;
+  std::string id = options.request_id;
+  for (int a = 0; a < attempts; ++a) {
+    id = Send(request, id);
+    const auto until = a + 1 == attempts ? deadline : Clock::now() + share;
+    if (auto reply = WaitReply(id, until)) return *reply;
+  }
+  dds::PlanMessage m;
+  m.client_id = impl_->id;
+  m.request_id = id;
+  m.plan = Plan::Failure(Status::kTimeout,
+                         "no reply within " + std::to_string(options.timeout.count()) + " ms after " +
+                             std::to_string(attempts) + " attempts; raise --timeout-ms or check the server");
+  return m;
+}
+
+std::optional<dds::PlanMessage> Client::WaitRevision(const std::string& plan_id, int revision,
+                                                     Clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  auto newer = [&] {
+    auto it = impl_->revisions.find(plan_id);
+    return it != impl_->revisions.end() && it->second.plan.revision > revision;
+  };
+  if (!impl_->changed.wait_until(lock, deadline, newer)) return std::nullopt;
+  return impl_->revisions.at(plan_id);
+}
+
+std::optional<dds::PlanMessage> Client::WaitReplan(const std::string& plan_id, int revision,
+                                                   int step, Clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  std::optional<dds::PlanMessage> found;
+  impl_->changed.wait_until(lock, deadline, [&] {
+    auto it = impl_->revisions.find(plan_id);
+    if (it != impl_->revisions.end() && it->second.plan.revision > revision) {
+      found = it->second;
+      return true;
+    }
+    for (const auto& e : impl_->new_events) {
+      const bool no_replan = e.kind == dds::ReplanEventKind::kSkipped ||
+                             e.kind == dds::ReplanEventKind::kFailed;
+      if (no_replan && e.plan_id == plan_id && e.from_revision == revision && e.step == step) return true;
+    }
+    return false;
+  });
+  return found;
+}
+
+std::optional<dds::PlanMessage> Client::LatestPlan() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->latest;
+}
+
+void Client::Report(dds::TrackingReport report) {
+  report.client_id = impl_->id;
+  impl_->reports.Write(dds::TrackingSample(report).get());
+}
+
+std::vector<dds::ReplanEvent> Client::TakeEvents() {
+  std::lock_guard lock(impl_->mutex);
+  return std::exchange(impl_->new_events, {});
+}
+
+bool Client::WaitForRequestAcks(std::chrono::milliseconds timeout) {
+  return impl_->requests.WaitForAcks(timeout);
+}
+
+}  // namespace tlqr::client

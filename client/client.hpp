@@ -1,0 +1,90 @@
+#pragma once
+/// @file client.hpp
+/// The C++ client of the tlqr planning service: request a plan (timeout, retries with the
+/// same request id), receive later revisions of it, report tracking.
+///
+/// One Client per client id; several Clients may share one Participant (one per process).
+/// A background thread takes this client's plans and replan events (filtered by client id)
+/// and wakes whoever waits. Thread-safe.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dds/messages.hpp"
+#include "dds/participant.hpp"
+
+namespace tlqr::client {
+
+using Clock = std::chrono::steady_clock;
+
+struct ClientOptions {
+  std::string client_id;  ///< empty = "<host>-<pid>-<n>"
+  /// How long the first request waits for a server to be discovered.
+  std::chrono::milliseconds discovery_timeout{5000};
+};
+
+struct RequestOptions {
+  std::string request_id;                  ///< empty = a new unique id
+  std::chrono::milliseconds timeout{15000};  ///< total, over all attempts
+  int retries = 2;                         ///< extra attempts (same request id)
+};
+
+class Client {
+ public:
+  /// @throws tlqr::dds::Error when the readers and writers cannot be created.
+  Client(const dds::Participant& participant, ClientOptions options = {});
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  const std::string& id() const;
+
+  /// Sends the request and waits for its reply, resending it (same id) when a share of the
+  /// timeout passes without one. Never throws for a missing server: the plan then has
+  /// status timeout and a message saying so.
+  dds::PlanMessage RequestPlan(const Request& request, const RequestOptions& options = {});
+
+  /// Waits (once) until a server's request reader and plan writer are matched.
+  bool WaitForServer(std::chrono::milliseconds timeout);
+  /// Writes the request once; returns its id (`request_id` or a new one).
+  std::string Send(const Request& request, const std::string& request_id = {});
+  /// The first reply to `request_id`, waiting until `deadline`; nullopt on timeout.
+  std::optional<dds::PlanMessage> WaitReply(const std::string& request_id, Clock::time_point deadline);
+  /// How many replies arrived for `request_id` so far (a retry answered again counts twice).
+  int ReplyCount(const std::string& request_id) const;
+
+  /// The newest revision of `plan_id` above `revision`, waiting until `deadline`.
+  std::optional<dds::PlanMessage> WaitRevision(const std::string& plan_id, int revision,
+                                               Clock::time_point deadline);
+  /// After reporting an error above the threshold at `step`: waits until `deadline` for
+  /// either a newer revision of `plan_id` (returned) or the monitor's word that it will not
+  /// replan this report (skipped or failed event: nullopt, early).
+  std::optional<dds::PlanMessage> WaitReplan(const std::string& plan_id, int revision, int step,
+                                             Clock::time_point deadline);
+  /// The latest plan this client received (e.g. a late joiner's last plan), if any.
+  std::optional<dds::PlanMessage> LatestPlan() const;
+
+  /// Publishes one tracking report (client_id is filled in).
+  void Report(dds::TrackingReport report);
+  /// Replan events received since the last call.
+  std::vector<dds::ReplanEvent> TakeEvents();
+  /// Blocks until every reader acknowledged this client's requests (test support).
+  bool WaitForRequestAcks(std::chrono::milliseconds timeout);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The process exit status of a plan status (INTERFACE.md: 0 only for ok).
+/// ok 0, invalid_request 2, infeasible 3, max_iterations 4, timeout 5, busy 6,
+/// internal_error 7; 1 is left for usage and I/O errors.
+int ExitCode(Status status);
+
+/// A fresh id: "<host>-<pid>-<counter>-<random>".
+std::string NewId(const std::string& prefix = "");
+
+}  // namespace tlqr::client

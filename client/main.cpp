@@ -1,0 +1,116 @@
+// tlqr_client: solve (offline), plan (over DDS), run (execute on the simulated robot).
+// See /work/shared/INTERFACE.md; exit status per client::ExitCode().
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "client.hpp"
+#include "io/json_io.hpp"
+#include "planner/planner.hpp"
+#include "run.hpp"
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteOut(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::cout << text << "\n";
+    return;
+  }
+  std::ofstream out(path);
+  if (!(out << text << "\n")) throw std::runtime_error("cannot write " + path);
+}
+
+Eigen::VectorXd ParseVector(const std::string& csv) {
+  std::vector<double> v;
+  std::stringstream s(csv);
+  for (std::string item; std::getline(s, item, ',');) v.push_back(std::stod(item));
+  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tlqr;
+  CLI::App app{"tlqr_client: T-LQR plans offline or from a tlqr_server over DDS"};
+  app.require_subcommand(1);
+  std::string request_path, out_path, trace_path, trace_format = "json", disturb, client_id;
+  dds::DomainOptions domain;
+  int timeout_ms = 15000, retries = 2, step_ms = 0, replan_wait_ms = 3000;
+  client::RunOptions run_options;
+  auto* solve = app.add_subcommand("solve", "plan in-process (no DDS)");
+  auto* plan = app.add_subcommand("plan", "ask a running tlqr_server");
+  auto* run = app.add_subcommand("run", "plan, execute on the simulated noisy robot, follow replans");
+  for (auto* sub : {solve, plan, run}) {
+    sub->add_option("request", request_path, "request JSON")->required();
+    sub->add_option("-o,--output", out_path, "plan JSON (default: standard output)");
+  }
+  for (auto* sub : {plan, run}) {
+    sub->add_option("--dds-config", domain.config_file, "Cyclone DDS XML (else CYCLONEDDS_URI, else built-in loopback)");
+    sub->add_option("--domain", domain.domain, "DDS domain id");
+    sub->add_option("--timeout-ms", timeout_ms, "total wait for the reply");
+    sub->add_option("--retries", retries, "resends with the same request id");
+    sub->add_option("--client-id", client_id, "default: host-pid-...");
+  }
+  run->add_option("--eps", run_options.eps, "noise level (sigma = eps * max ||u^o||)")->required();
+  run->add_option("--seed", run_options.seed, "noise seed")->required();
+  run->add_option("--disturb-step", run_options.disturb_step, "add --disturb after this step");
+  run->add_option("--disturb", disturb, "disturbance DX,DY,DTH (nx numbers)");
+  run->add_option("--trace", trace_path, "trace file (planned/executed states, errors, replans)");
+  run->add_option("--trace-format", trace_format, "json or csv")->check(CLI::IsMember({"json", "csv"}));
+  run->add_option("--step-ms", step_ms, "wall time per step (0 = as fast as possible)");
+  run->add_option("--replan-wait-ms", replan_wait_ms, "how long to hold for a replan");
+  run->add_flag("--no-replan", [&](int64_t) { run_options.follow_replans = false; }, "ignore revisions");
+  CLI11_PARSE(app, argc, argv);
+
+  Plan result;
+  try {
+    Request request;
+    try {
+      request = ParseRequest(ReadFile(request_path));
+    } catch (const JsonError& e) {
+      result = Plan::Failure(Status::kInvalidRequest, e.what());
+      WriteOut(out_path, PlanToJson(result));
+      return client::ExitCode(result.status);
+    }
+    if (solve->parsed()) {
+      result = Planner().Solve(request);
+      WriteOut(out_path, PlanToJson(result));
+      return client::ExitCode(result.status);
+    }
+    dds::Participant participant(domain);
+    client::Client c(participant, {client_id});
+    client::RequestOptions ro;
+    ro.timeout = std::chrono::milliseconds(timeout_ms);
+    ro.retries = retries;
+    if (plan->parsed()) {
+      result = c.RequestPlan(request, ro).plan;
+      WriteOut(out_path, PlanToJson(result));
+      return client::ExitCode(result.status);
+    }
+    if (!disturb.empty()) run_options.disturbance = ParseVector(disturb);
+    run_options.step_period = std::chrono::milliseconds(step_ms);
+    run_options.replan_wait = std::chrono::milliseconds(replan_wait_ms);
+    const client::RunResult r = client::RunTracked(c, request, run_options, ro);
+    if (!out_path.empty()) WriteOut(out_path, PlanToJson(r.first.plan));
+    if (!trace_path.empty()) {
+      WriteOut(trace_path, trace_format == "csv" ? client::TraceToCsv(r) : client::TraceToJson(r));
+    }
+    std::fprintf(stderr, "%s", client::Summary(r).c_str());
+    if (!r.message.empty()) std::fprintf(stderr, "message: %s\n", r.message.c_str());
+    return client::ExitCode(r.status);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tlqr_client: %s\n", e.what());
+    return 1;
+  }
+}

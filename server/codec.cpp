@@ -1,0 +1,311 @@
+#include "codec.hpp"
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <map>
+#include <system_error>
+#include <type_traits>
+#include <vector>
+
+namespace tlqr::server {
+
+namespace {
+
+template <class T>
+concept HasFields = requires(T& t) { T::VisitFields(t, [](const char*, auto&) {}); };
+
+class Encoder {
+ public:
+  template <class T>
+  void operator()(const char*, const T& value) { Put(value); }
+
+  void Put(bool v) { Raw(static_cast<std::uint8_t>(v)); }
+  void Put(int v) { Raw(static_cast<std::int64_t>(v)); }
+  void Put(long v) { Raw(static_cast<std::int64_t>(v)); }
+  void Put(double v) { Raw(v); }
+  void Put(const std::string& s) {
+    Raw(static_cast<std::uint64_t>(s.size()));
+    out_.append(s);
+  }
+  void Put(const Eigen::MatrixXd& m) {
+    Raw(static_cast<std::int64_t>(m.rows()));
+    Raw(static_cast<std::int64_t>(m.cols()));
+    out_.append(reinterpret_cast<const char*>(m.data()), sizeof(double) * m.size());
+  }
+  template <class T>
+  void Put(const std::vector<T>& v) {
+    Raw(static_cast<std::uint64_t>(v.size()));
+    if constexpr (std::is_same_v<T, double>) {
+      out_.append(reinterpret_cast<const char*>(v.data()), sizeof(double) * v.size());
+    } else {
+      for (const auto& x : v) Put(x);
+    }
+  }
+  template <class T>
+  void Put(const std::optional<T>& v) {
+    Put(v.has_value());
+    if (v) Put(*v);
+  }
+  void Put(const std::map<std::string, double>& m) {
+    Raw(static_cast<std::uint64_t>(m.size()));
+    for (const auto& [k, x] : m) {
+      Put(k);
+      Put(x);
+    }
+  }
+  template <HasFields T>
+  void Put(const T& s) {
+    T::VisitFields(s, *this);
+  }
+
+  template <class T>
+  void Raw(const T& v) {
+    out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+class Decoder {
+ public:
+  explicit Decoder(std::string_view in) : in_(in) {}
+
+  template <class T>
+  void operator()(const char*, T& value) { Get(value); }
+
+  void Get(bool& v) { v = Raw<std::uint8_t>() != 0; }
+  void Get(int& v) { v = static_cast<int>(Raw<std::int64_t>()); }
+  void Get(long& v) { v = static_cast<long>(Raw<std::int64_t>()); }
+  void Get(double& v) { v = Raw<double>(); }
+  void Get(std::string& s) {
+    const auto n = Size(1);
+    s.assign(Bytes(n), n);
+  }
+  void Get(Eigen::MatrixXd& m) {
+    const auto rows = Raw<std::int64_t>(), cols = Raw<std::int64_t>();
+    if (rows < 0 || cols < 0 || (rows > 0 && cols > static_cast<std::int64_t>(Left() / 8 / rows))) {
+      throw CodecError("worker frame: bad matrix size");
+    }
+    m.resize(rows, cols);
+    std::memcpy(m.data(), Bytes(sizeof(double) * m.size()), sizeof(double) * m.size());
+  }
+  template <class T>
+  void Get(std::vector<T>& v) {
+    const auto n = Size(std::is_same_v<T, double> ? sizeof(double) : 1);
+    v.resize(n);
+    if constexpr (std::is_same_v<T, double>) {
+      std::memcpy(v.data(), Bytes(sizeof(double) * n), sizeof(double) * n);
+    } else {
+      for (auto& x : v) Get(x);
+    }
+  }
+  template <class T>
+  void Get(std::optional<T>& v) {
+    bool has = false;
+    Get(has);
+    if (!has) {
+      v.reset();
+      return;
+    }
+    v.emplace();
+    Get(*v);
+  }
+  void Get(std::map<std::string, double>& m) {
+    const auto n = Size(16);
+    m.clear();
+    for (size_t i = 0; i < n; ++i) {
+      std::string k;
+      double x = 0;
+      Get(k);
+      Get(x);
+      m[k] = x;
+    }
+  }
+  template <HasFields T>
+  void Get(T& s) {
+    T::VisitFields(s, *this);
+  }
+
+  template <class T>
+  T Raw() {
+    T v;
+    std::memcpy(&v, Bytes(sizeof(T)), sizeof(T));
+    return v;
+  }
+  void ExpectEnd() const {
+    if (pos_ != in_.size()) throw CodecError("worker frame: trailing bytes");
+  }
+
+ private:
+  size_t Left() const { return in_.size() - pos_; }
+  // A count of items of at least `item_bytes` each, checked against what is left.
+  size_t Size(size_t item_bytes) {
+    const auto n = Raw<std::uint64_t>();
+    if (n > Left() / item_bytes) throw CodecError("worker frame: bad length");
+    return static_cast<size_t>(n);
+  }
+  const char* Bytes(size_t n) {
+    if (n > Left()) throw CodecError("worker frame: truncated");
+    const char* p = in_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
+  std::string_view in_;
+  size_t pos_ = 0;
+};
+
+// Plan fields, listed once for both directions.
+template <class Self, class V>
+void VisitPlan(Self& p, V& v) {
+  auto status = static_cast<int>(p.status);
+  v("status", status);
+  if constexpr (!std::is_const_v<Self>) p.status = static_cast<Status>(status);
+  v("message", p.message);
+  v("model", p.model);
+  v("nx", p.nx);
+  v("nu", p.nu);
+  v("horizon", p.horizon);
+  v("dt", p.dt);
+  v("cost", p.cost);
+  v("states", p.nominal.states);
+  v("controls", p.nominal.controls);
+  v("gains", p.gains);
+  v("solver", p.details.solver);
+  v("iterations", p.details.iterations);
+  v("solve_time_ms", p.details.solve_time_ms);
+  v("raw_code", p.details.raw_code);
+  v("raw_message", p.details.raw_message);
+  v("starts_tried", p.details.starts_tried);
+  v("start_index", p.details.start_index);
+  v("covariance", p.covariance);
+  v("noise_sigma", p.noise_sigma);
+  v("predicted_cost", p.predicted_cost);
+  v("plan_id", p.plan_id);
+  v("revision", p.revision);
+  v("start_step", p.start_step);
+  v("replan_reason", p.replan_reason);
+  v("trigger_error", p.trigger_error);
+}
+
+constexpr std::uint8_t kJobTag = 'J';
+constexpr std::uint8_t kPlanTag = 'P';
+
+void ExpectTag(Decoder& d, std::uint8_t tag) {
+  if (d.Raw<std::uint8_t>() != tag) throw CodecError("worker frame: unexpected kind");
+}
+
+}  // namespace
+
+std::string EncodeRequest(const Request& request) {
+  Encoder e;
+  e.Put(request);
+  return e.take();
+}
+
+Request DecodeRequest(std::string_view bytes) {
+  Decoder d(bytes);
+  Request r;
+  d.Get(r);
+  d.ExpectEnd();
+  return r;
+}
+
+std::string EncodePlan(const Plan& plan) {
+  Encoder e;
+  e.Raw(kPlanTag);
+  VisitPlan(plan, e);
+  return e.take();
+}
+
+Plan DecodePlan(std::string_view bytes) {
+  Decoder d(bytes);
+  ExpectTag(d, kPlanTag);
+  Plan p;
+  VisitPlan(p, d);
+  d.ExpectEnd();
+  return p;
+}
+
+std::string EncodeJob(const SolveJob& job) {
+  Encoder e;
+  e.Raw(kJobTag);
+  e.Raw(static_cast<std::int64_t>(job.deadline.time_since_epoch().count()));
+  e.Put(job.request);
+  return e.take();
+}
+
+SolveJob DecodeJob(std::string_view bytes) {
+  Decoder d(bytes);
+  ExpectTag(d, kJobTag);
+  SolveJob job;
+  job.deadline = std::chrono::steady_clock::time_point(
+      std::chrono::steady_clock::duration(d.Raw<std::int64_t>()));
+  d.Get(job.request);
+  d.ExpectEnd();
+  return job;
+}
+
+void WriteFrame(int fd, std::string_view payload) {
+  const auto n = static_cast<std::uint32_t>(payload.size());
+  std::string frame(reinterpret_cast<const char*>(&n), sizeof n);
+  frame.append(payload);
+  size_t done = 0;
+  while (done < frame.size()) {
+    // MSG_NOSIGNAL: a dead worker is an error here, not a SIGPIPE for the whole server.
+    const ssize_t w = ::send(fd, frame.data() + done, frame.size() - done, MSG_NOSIGNAL);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) throw std::system_error(errno, std::generic_category(), "worker socket write");
+    done += static_cast<size_t>(w);
+  }
+}
+
+namespace {
+
+// Reads exactly n bytes; false on EOF before the first byte of a frame.
+ReadStatus ReadExact(int fd, char* buf, size_t n,
+                     std::optional<std::chrono::steady_clock::time_point> deadline) {
+  size_t done = 0;
+  while (done < n) {
+    int timeout_ms = -1;
+    if (deadline) {
+      const auto left = std::chrono::ceil<std::chrono::milliseconds>(
+          *deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return ReadStatus::kTimeout;
+      timeout_ms = static_cast<int>(std::min<long long>(left.count(), 1 << 30));
+    }
+    pollfd p{fd, POLLIN, 0};
+    const int rc = ::poll(&p, 1, timeout_ms);
+    if (rc < 0 && errno == EINTR) continue;
+    if (rc < 0) throw std::system_error(errno, std::generic_category(), "worker socket poll");
+    if (rc == 0) continue;  // re-check the deadline
+    const ssize_t r = ::read(fd, buf + done, n - done);
+    if (r < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+    if (r < 0) {
+      if (errno == ECONNRESET) return ReadStatus::kClosed;
+      throw std::system_error(errno, std::generic_category(), "worker socket read");
+    }
+    if (r == 0) return ReadStatus::kClosed;
+    done += static_cast<size_t>(r);
+  }
+  return ReadStatus::kOk;
+}
+
+}  // namespace
+
+ReadStatus ReadFrame(int fd, std::string& payload,
+                     std::optional<std::chrono::steady_clock::time_point> deadline) {
+  std::uint32_t n = 0;
+  ReadStatus s = ReadExact(fd, reinterpret_cast<char*>(&n), sizeof n, deadline);
+  if (s != ReadStatus::kOk) return s;
+  if (n > kMaxFrameBytes) throw CodecError("worker frame: too large");
+  payload.resize(n);
+  return ReadExact(fd, payload.data(), n, deadline);
+}
+
+}  // namespace tlqr::server

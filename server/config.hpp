@@ -1,0 +1,43 @@
+#pragma once
+/// @file config.hpp
+/// tlqr_server's configuration: every field has its default here; a TOML file (see
+/// server/tlqr_server.example.toml) and then command-line flags override them.
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+#include "dds/participant.hpp"
+#include "worker_pool.hpp"
+
+namespace tlqr::server {
+
+struct MonitorConfig {
+  bool enabled = true;                      ///< run the replanning monitor in this process
+  double default_threshold = 0.25;          ///< when the request gives no replan_threshold
+  std::chrono::milliseconds cooldown{200};  ///< per client, between two replans
+  std::chrono::milliseconds replan_deadline{2000};  ///< solve budget of a replan
+};
+
+struct ServerConfig {
+  dds::DomainOptions dds;
+  std::string server_id;           ///< empty = "<host>-<pid>"
+  PoolConfig pool;                 ///< workers, queue capacity, planner settings
+  double default_deadline_ms = 10000;  ///< when the request gives no deadline_ms
+  std::size_t cache_entries = 1024;    ///< answered requests kept for idempotent retries
+  std::size_t cache_bytes = 64u << 20;
+  MonitorConfig monitor;
+  bool monitor_only = false;       ///< no request service: only the replanning monitor
+  std::string log_level = "info";  ///< trace, debug, info, warn, error, off
+  std::chrono::milliseconds status_period{1000};  ///< tlqr/server_status publication
+  std::chrono::milliseconds drain_grace{200};  ///< after a signal, late requests get `busy`
+};
+
+/// Reads a TOML file into `config` (only the keys it gives).
+/// @throws std::runtime_error naming the file, the key and what is wrong (unknown keys too).
+void LoadConfigFile(const std::string& path, ServerConfig& config);
+
+/// "<host>-<pid>-<start time>": unique across restarts.
+std::string DefaultServerId();
+
+}  // namespace tlqr::server

@@ -1,0 +1,205 @@
+#include "monitor.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "dds/mapping.hpp"
+#include "dds/topics.hpp"
+
+namespace tlqr::server {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr dds_attach_t kPlans = 1, kReports = 2, kStop = 3;
+
+Numbers Column(const Eigen::MatrixXd& m, int c) {
+  return Numbers(m.col(c).data(), m.col(c).data() + m.rows());
+}
+}  // namespace
+
+std::optional<Request> ReplanRequest(const dds::PlanMessage& current,
+                                     const dds::TrackingReport& report,
+                                     std::chrono::milliseconds deadline) {
+  const Plan& p = current.plan;
+  const int local = report.step - p.start_step;
+  const int remaining = p.horizon - local;
+  if (local < 0 || remaining < 1 || report.state.size() != p.nx) return std::nullopt;
+  Request r = current.request;
+  r.start.assign(report.state.data(), report.state.data() + report.state.size());
+  r.horizon = remaining;
+  r.starts = 1;
+  r.deadline_ms = static_cast<double>(deadline.count());
+  WarmStart w;
+  w.states.push_back(r.start);
+  for (int t = local + 1; t <= p.horizon; ++t) w.states.push_back(Column(p.nominal.states, t));
+  for (int t = local; t < p.horizon; ++t) w.controls.push_back(Column(p.nominal.controls, t));
+  r.warm_start = std::move(w);
+  return r;
+}
+
+struct ReplanMonitor::Impl {
+  ReplanMonitor& owner;
+  MonitorConfig config;
+  Submit submit;
+  Solves solves;
+  std::string server_id;
+  dds::Topic<tlqr_idl_Plan> plan_topic;
+  dds::Topic<tlqr_idl_TrackingReport> report_topic;
+  dds::Topic<tlqr_idl_ReplanEvent> event_topic;
+  dds::Reader<tlqr_idl_Plan> plans;
+  dds::Reader<tlqr_idl_TrackingReport> reports;
+  dds::Writer<tlqr_idl_Plan> plan_writer;
+  dds::Writer<tlqr_idl_ReplanEvent> events;
+  dds::GuardCondition stop;
+  dds::WaitSet waitset;
+
+  struct Track {
+    dds::PlanMessage current;
+    bool in_flight = false;
+    Clock::time_point quiet_until{};
+  };
+  std::mutex mutex;
+  std::map<std::string, Track> tracks;
+  std::thread thread;
+
+  Impl(ReplanMonitor& o, const dds::Participant& p, MonitorConfig c, Submit s, Solves n,
+       std::string id)
+      : owner(o), config(c), submit(std::move(s)), solves(std::move(n)), server_id(std::move(id)),
+        plan_topic(p), report_topic(p), event_topic(p),
+        plans(p, plan_topic, dds::qos::PlanReader()),
+        reports(p, report_topic, dds::qos::Tracking()),
+        plan_writer(p, plan_topic, dds::qos::PlanWriter()),
+        events(p, event_topic, dds::qos::ReplanEvent()), stop(p), waitset(p) {
+    waitset.Attach(plans.read_condition(), kPlans);
+    waitset.Attach(reports.read_condition(), kReports);
+    waitset.Attach(stop.get(), kStop);
+    thread = std::thread([this] { Loop(); });
+  }
+
+  void Loop() {
+    while (!stop.triggered()) {
+      waitset.WaitForever();
+      try {
+        plans.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+          OnPlan(dds::ToPlanMessage(s));
+        });
+        reports.Take([this](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
+          OnReport(dds::ToTrackingReport(s));
+        });
+      } catch (const std::exception& e) {
+        spdlog::warn("monitor: dropped a malformed sample: {}", e.what());
+      }
+    }
+  }
+
+  void OnPlan(dds::PlanMessage m) {
+    if (!m.plan.ok()) return;
+    std::lock_guard lock(mutex);
+    auto [it, inserted] = tracks.try_emplace(m.client_id);
+    dds::PlanMessage& cur = it->second.current;
+    if (inserted || m.plan.plan_id != cur.plan.plan_id || m.plan.revision > cur.plan.revision) {
+      cur = std::move(m);
+    }
+  }
+
+  void OnReport(const dds::TrackingReport& r) {
+    std::optional<Request> request;
+    dds::ReplanEvent event;
+    {
+      std::lock_guard lock(mutex);
+      auto it = tracks.find(r.client_id);
+      if (it == tracks.end()) return;
+      Track& t = it->second;
+      const Plan& p = t.current.plan;
+      if (r.plan_id != p.plan_id || r.revision != p.revision) return;
+      const double threshold = t.current.replan_threshold;
+      if (!(r.error > threshold)) return;
+      event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,
+               p.revision, r.step, r.error, threshold, "", Status::kOk, ""};
+      if (t.in_flight) {
+        event.reason = "a replan is in flight";
+      } else if (Clock::now() < t.quiet_until) {
+        event.reason = "cool-down";
+      } else if (!(request = ReplanRequest(t.current, r, config.replan_deadline))) {
+        event.reason = "nothing left to plan";
+      } else {
+        t.in_flight = true;
+        event.kind = dds::ReplanEventKind::kTriggered;
+        event.to_revision = p.revision + 1;
+        event.reason = "tracking_error";
+      }
+    }
+    Publish(event);
+    if (!request) return;
+    spdlog::info("replan {} rev {} at step {}: error {:.4f} > {:.4f}", r.client_id,
+                 event.from_revision, r.step, r.error, event.threshold);
+    SolveJob job{*request, Clock::now() + config.replan_deadline};
+    auto done = [this, event, request = *request](Plan plan) mutable {
+      Finish(event, std::move(request), std::move(plan));
+    };
+    if (!submit(std::move(job), done)) {
+      Finish(event, std::move(*request),
+             Plan::Failure(Status::kBusy, "replan: the solver queue is full"));
+    }
+  }
+
+  void Finish(dds::ReplanEvent event, Request request, Plan plan) {
+    std::optional<dds::PlanMessage> next;
+    {
+      std::lock_guard lock(mutex);
+      auto it = tracks.find(event.client_id);
+      if (it == tracks.end()) return;
+      Track& t = it->second;
+      t.in_flight = false;
+      t.quiet_until = Clock::now() + config.cooldown;
+      const Plan& cur = t.current.plan;
+      if (cur.plan_id != event.plan_id || cur.revision != event.from_revision) {
+        plan = Plan::Failure(Status::kInternalError, "replan superseded by a newer plan");
+      } else if (plan.ok()) {
+        plan.plan_id = cur.plan_id;
+        plan.revision = cur.revision + 1;
+        plan.start_step = event.step;
+        plan.replan_reason = event.reason;
+        plan.trigger_error = event.trigger_error;
+        request.warm_start.reset();
+        next = dds::PlanMessage{t.current.client_id, t.current.request_id, std::move(plan),
+                                t.current.replan_threshold, server_id, solves(), std::move(request)};
+        t.current = *next;
+      }
+    }
+    if (next) {
+      plan_writer.Write(dds::PlanSample(*next).get());
+      ++owner.replans_;
+      event.kind = dds::ReplanEventKind::kPublished;
+      event.status = Status::kOk;
+    } else {
+      event.kind = dds::ReplanEventKind::kFailed;
+      event.status = plan.status;
+      event.message = plan.message;
+      spdlog::warn("replan {} failed: {}", event.client_id, plan.message);
+    }
+    Publish(event);
+  }
+
+  void Publish(const dds::ReplanEvent& e) {
+    try {
+      events.Write(dds::ReplanEventSample(e).get());
+    } catch (const std::exception& ex) {
+      spdlog::warn("monitor: replan event not published: {}", ex.what());
+    }
+  }
+};
+
+ReplanMonitor::ReplanMonitor(const dds::Participant& participant, MonitorConfig config,
+                             Submit submit, Solves solves, std::string server_id)
+    : impl_(std::make_unique<Impl>(*this, participant, config, std::move(submit),
+                                   std::move(solves), std::move(server_id))) {}
+
+ReplanMonitor::~ReplanMonitor() { Stop(); }
+
+void ReplanMonitor::Stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->stop.Trigger();
+  impl_->thread.join();
+}
+
+}  // namespace tlqr::server

@@ -1,0 +1,61 @@
+#pragma once
+/// @file monitor.hpp
+/// The replanning monitor (issue 3, item 3). Follows every client's latest plan (from the
+/// plan topic, so it works in its own process and after a late start: plans are
+/// transient-local and carry the request they answer) and its tracking reports. When a
+/// report's error exceeds the plan's replan threshold it replans from the reported state
+/// over the remaining horizon to the same goal, warm-started from the current plan's tail,
+/// and publishes revision + 1 starting at the reported step.
+///
+/// Rules: reports about another plan or an older revision are ignored; at most one replan
+/// in flight per client; after a replan (or a failed one) the client is left alone for the
+/// cool-down; a replan whose plan was superseded meanwhile is dropped.
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "config.hpp"
+#include "dds/messages.hpp"
+#include "dds/participant.hpp"
+#include "worker_pool.hpp"
+
+namespace tlqr::server {
+
+/// Builds the replan request: `current`'s request from `report.state` over the remaining
+/// horizon, warm-started from the current plan's tail. nullopt when nothing remains to plan
+/// (the report is at or past the plan's last step, or before its first).
+std::optional<Request> ReplanRequest(const dds::PlanMessage& current,
+                                     const dds::TrackingReport& report,
+                                     std::chrono::milliseconds deadline);
+
+class ReplanMonitor {
+ public:
+  /// Queues a solve; false when it cannot be queued (the replan then fails as busy).
+  using Submit = std::function<bool(SolveJob, WorkerPool::Done)>;
+  /// The server's solve counter, stamped on published plans.
+  using Solves = std::function<std::uint64_t()>;
+
+  ReplanMonitor(const dds::Participant& participant, MonitorConfig config, Submit submit,
+                Solves solves, std::string server_id);
+  ~ReplanMonitor();
+  ReplanMonitor(const ReplanMonitor&) = delete;
+  ReplanMonitor& operator=(const ReplanMonitor&) = delete;
+
+  /// Stops following reports; replans in flight still publish when they finish, so drain
+  /// the solver pool before destroying the monitor.
+  void Stop();
+  std::uint64_t replans() const { return replans_.load(); }
+
+ private:
+  std::atomic<std::uint64_t> replans_{0};  // before impl_: its thread counts here
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tlqr::server

@@ -1,0 +1,68 @@
+#include "request_cache.hpp"
+
+namespace tlqr::server {
+
+namespace {
+std::size_t PlanBytes(const dds::PlanMessage& m) {
+  const Plan& p = m.plan;
+  std::size_t n = p.nominal.states.size() + p.nominal.controls.size();
+  for (const auto& g : p.gains) n += g.size();
+  if (p.covariance) n += p.covariance->size() * p.nx * p.nx;
+  return 8 * n + 1024;
+}
+}  // namespace
+
+RequestCache::RequestCache(std::size_t max_entries, std::size_t max_bytes)
+    : max_entries_(max_entries), max_bytes_(max_bytes) {}
+
+RequestCache::Lookup RequestCache::Begin(const std::string& client_id,
+                                         const std::string& request_id,
+                                         const std::string& content,
+                                         std::shared_ptr<const dds::PlanMessage>& reply) {
+  std::lock_guard lock(mutex_);
+  auto [it, inserted] = entries_.try_emplace(Key{client_id, request_id});
+  Entry& e = it->second;
+  if (inserted) {
+    e.content = content;
+    return Lookup::kNew;
+  }
+  if (e.content != content) return Lookup::kConflict;
+  if (!e.reply) return Lookup::kPending;
+  reply = e.reply;
+  return Lookup::kAnswered;
+}
+
+bool RequestCache::Finish(const std::string& client_id, const std::string& request_id,
+                          std::shared_ptr<const dds::PlanMessage> reply, bool keep) {
+  std::lock_guard lock(mutex_);
+  auto it = entries_.find(Key{client_id, request_id});
+  if (it == entries_.end()) return true;  // never begun (e.g. no ids): nothing to record
+  Entry& e = it->second;
+  if (e.reply) return false;
+  if (!keep) {
+    entries_.erase(it);
+    return true;
+  }
+  e.bytes = PlanBytes(*reply);
+  e.reply = std::move(reply);
+  bytes_ += e.bytes;
+  e.order = answered_.insert(answered_.end(), it->first);
+  Evict();
+  return true;
+}
+
+void RequestCache::Evict() {
+  while (!answered_.empty() && (answered_.size() > max_entries_ || bytes_ > max_bytes_)) {
+    auto it = entries_.find(answered_.front());
+    bytes_ -= it->second.bytes;
+    entries_.erase(it);
+    answered_.pop_front();
+  }
+}
+
+std::size_t RequestCache::size() const {
+  std::lock_guard lock(mutex_);
+  return entries_.size();
+}
+
+}  // namespace tlqr::server

@@ -1,0 +1,240 @@
+#include "server.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+
+#include "codec.hpp"
+#include "dds/mapping.hpp"
+#include "dds/topics.hpp"
+#include "monitor.hpp"
+#include "planner/planner.hpp"
+#include "request_cache.hpp"
+
+namespace tlqr::server {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr dds_attach_t kRequests = 1, kStop = 2;
+constexpr const char* kVersion = "0.1.0";
+
+/// How a reply touches the idempotency cache.
+enum class Keep {
+  kCache,   ///< the answer to this request: a retry gets it again
+  kForget,  ///< transient (busy, internal error): a retry is handled anew
+  kBypass,  ///< not about the cached request (an id reused with other content)
+};
+
+/// A request refused before it reaches a solver.
+struct Rejection : std::runtime_error {
+  Rejection(Status s, const std::string& message, Keep k = Keep::kCache)
+      : std::runtime_error(message), status(s), keep(k) {}
+  Status status;
+  Keep keep;
+};
+}  // namespace
+
+struct Server::Impl {
+  ServerConfig config;
+  std::unique_ptr<WorkerPool> pool;  // before DDS: workers are spawned without DDS sockets
+  dds::Participant participant;
+  dds::Topic<tlqr_idl_PlanRequest> request_topic;
+  dds::Topic<tlqr_idl_Plan> plan_topic;
+  dds::Topic<tlqr_idl_ServerStatus> status_topic;
+  std::optional<dds::Reader<tlqr_idl_PlanRequest>> requests;
+  dds::Writer<tlqr_idl_Plan> plans;
+  dds::Writer<tlqr_idl_ServerStatus> status;
+  dds::GuardCondition stop;
+  RequestCache cache;
+  std::unique_ptr<ReplanMonitor> monitor;
+  std::atomic<bool> draining{false};
+  std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0};
+
+  explicit Impl(ServerConfig c)
+      : config(std::move(c)),
+        pool(std::make_unique<WorkerPool>(config.pool)),
+        participant(config.dds),
+        request_topic(participant), plan_topic(participant), status_topic(participant),
+        plans(participant, plan_topic, dds::qos::PlanWriter()),
+        status(participant, status_topic, dds::qos::ServerStatus()),
+        stop(participant),
+        cache(config.cache_entries, config.cache_bytes) {
+    if (config.monitor.enabled || config.monitor_only) {
+      monitor = std::make_unique<ReplanMonitor>(
+          participant, config.monitor,
+          [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
+          [this] { return pool->solves(); }, config.server_id);
+    }
+    if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
+    spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
+                 config.server_id, config.monitor_only ? "monitor only" : "planning service",
+                 participant.domain(), participant.config_source(), pool->workers(),
+                 monitor ? "on" : "off");
+  }
+
+  std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
+
+  void Publish(const dds::PlanMessage& m) {
+    plans.Write(dds::PlanSample(m).get());
+    ++replies_total;
+    spdlog::debug("reply {}/{}: {} ({})", m.client_id, m.request_id, ToString(m.plan.status),
+                  m.plan.plan_id);
+  }
+
+  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep) {
+    if (plan.status == Status::kBusy) ++busy_total;
+    plan.plan_id = NewPlanId();
+    plan.revision = 0;
+    plan.start_step = 0;
+    auto reply = std::make_shared<dds::PlanMessage>();
+    reply->client_id = m.client_id;
+    reply->request_id = m.request_id;
+    reply->plan = std::move(plan);
+    reply->replan_threshold = m.request.replan_threshold.value_or(config.monitor.default_threshold);
+    reply->server_id = config.server_id;
+    reply->solves_total = pool->solves();
+    reply->request = m.request;
+    reply->request.warm_start.reset();
+    if (keep != Keep::kBypass &&
+        !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
+      spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
+      return;
+    }
+    Publish(*reply);
+  }
+
+  /// The one place where a request becomes a reply (now, or when its solve finishes).
+  void OnRequest(std::shared_ptr<const dds::RequestMessage> m) {
+    ++requests_total;
+    try {
+      Admit(m);
+    } catch (const Rejection& r) {
+      Reply(*m, Plan::Failure(r.status, r.what()), r.keep);
+    } catch (const std::exception& e) {
+      Reply(*m, Plan::Failure(Status::kInternalError, std::string("server: ") + e.what()), Keep::kForget);
+    }
+  }
+
+  void Admit(const std::shared_ptr<const dds::RequestMessage>& m) {
+    if (m->client_id.empty() || m->request_id.empty()) {
+      throw Rejection(Status::kInvalidRequest,
+                      "client_id, request_id: must not be empty; give every request an id",
+                      Keep::kBypass);
+    }
+    std::shared_ptr<const dds::PlanMessage> cached;
+    switch (cache.Begin(m->client_id, m->request_id, EncodeRequest(m->request), cached)) {
+      case RequestCache::Lookup::kPending:
+        return;  // the reply to the first copy answers this retry too
+      case RequestCache::Lookup::kAnswered:
+        spdlog::debug("retry {}/{}: same reply again", m->client_id, m->request_id);
+        Publish(*cached);
+        return;
+      case RequestCache::Lookup::kConflict:
+        throw Rejection(Status::kInvalidRequest,
+                        "request_id: '" + m->request_id +
+                            "' was already used for a different request; use a new request id",
+                        Keep::kBypass);
+      case RequestCache::Lookup::kNew:
+        break;
+    }
+    if (draining) {
+      throw Rejection(Status::kBusy, "server is shutting down; retry (another server may answer)",
+                      Keep::kForget);
+    }
+    const StatusMessage valid = ValidateRequest(m->request);
+    if (!valid.ok()) throw Rejection(Status::kInvalidRequest, valid.message);
+    const double budget_ms = m->request.deadline_ms.value_or(config.default_deadline_ms);
+    const auto deadline = Clock::now() + std::chrono::microseconds(static_cast<long long>(budget_ms * 1000));
+    auto done = [this, m](Plan plan) {
+      const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
+      try {
+        Reply(*m, std::move(plan), keep);
+      } catch (const std::exception& e) {
+        spdlog::error("reply to {}/{} failed: {}", m->client_id, m->request_id, e.what());
+      }
+    };
+    if (!pool->Submit(SolveJob{m->request, deadline}, done)) {
+      throw Rejection(Status::kBusy,
+                      "server busy: " + std::to_string(pool->capacity()) +
+                          " requests already queued; retry later",
+                      Keep::kForget);
+    }
+  }
+
+  void TakeRequests() {
+    if (!requests) return;
+    requests->Take([this](const tlqr_idl_PlanRequest& s, const dds_sample_info_t&) {
+      std::shared_ptr<const dds::RequestMessage> m;
+      try {
+        m = std::make_shared<const dds::RequestMessage>(dds::ToRequestMessage(s));
+      } catch (const std::exception& e) {
+        spdlog::warn("unreadable request dropped: {}", e.what());
+        return;
+      }
+      OnRequest(m);
+    });
+  }
+
+  void PublishStatus() {
+    dds::ServerStatus s;
+    s.server_id = config.server_id;
+    s.version = kVersion;
+    s.workers = pool->workers();
+    s.queue_depth = pool->queued();
+    s.queue_capacity = pool->capacity();
+    s.in_flight = pool->running();
+    s.requests_total = requests_total;
+    s.replies_total = replies_total;
+    s.solves_total = pool->solves();
+    s.busy_total = busy_total;
+    s.replans_total = monitor ? monitor->replans() : 0;
+    s.draining = draining;
+    status.Write(dds::ServerStatusSample(s).get());
+  }
+};
+
+Server::Server(ServerConfig config) {
+  if (config.server_id.empty()) config.server_id = DefaultServerId();
+  impl_ = std::make_unique<Impl>(std::move(config));
+}
+
+Server::~Server() = default;
+
+void Server::Shutdown() { impl_->stop.Trigger(); }
+
+int Server::Run() {
+  Impl& s = *impl_;
+  dds::WaitSet waitset(s.participant);
+  if (s.requests) waitset.Attach(s.requests->read_condition(), kRequests);
+  waitset.Attach(s.stop.get(), kStop);
+  auto next_status = Clock::now();
+  while (!s.stop.triggered()) {
+    if (Clock::now() >= next_status) {
+      s.PublishStatus();
+      next_status = Clock::now() + s.config.status_period;
+    }
+    waitset.WaitUntil(next_status);
+    s.TakeRequests();
+  }
+  // Drain: late requests get `busy`, queued and running ones are solved and answered.
+  spdlog::info("shutting down: answering {} queued and {} running requests", s.pool->queued(),
+               s.pool->running());
+  s.draining = true;
+  const auto grace_end = Clock::now() + s.config.drain_grace;
+  waitset.Detach(s.stop.get());
+  while (Clock::now() < grace_end) {
+    waitset.WaitUntil(grace_end);
+    s.TakeRequests();
+  }
+  if (s.monitor) s.monitor->Stop();
+  s.pool->Drain();
+  s.PublishStatus();
+  if (!s.plans.WaitForAcks(std::chrono::milliseconds(2000))) {
+    spdlog::warn("some readers did not acknowledge the last plans");
+  }
+  spdlog::info("stopped: {} requests, {} replies, {} solves, {} busy", s.requests_total.load(),
+               s.replies_total.load(), s.pool->solves(), s.busy_total.load());
+  return 0;
+}
+
+}  // namespace tlqr::server
