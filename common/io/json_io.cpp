@@ -123,7 +123,7 @@ json Write(const T& v) {
 json Parse(std::string_view text) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw JsonError(std::string("malformed JSON: ") + e.what());
   }
 }

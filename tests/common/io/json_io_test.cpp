@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -150,6 +151,25 @@ TEST(PlanJson, HasTheInterfaceShape) {
                           "\"solver\":", "\"cost\":"})
     EXPECT_NE(text.find(key), std::string::npos) << key;
   EXPECT_EQ(text.find("covariance"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tlqr
+
+namespace tlqr {
+namespace {
+
+TEST(RequestJson, OverflowingNumbersAreAnErrorOrInfiniteNeverACrash) {
+  const std::string text = R"({"model":"car","start":[1e400,0,0],"goal":[1,1,0],"horizon":5})";
+  try {
+    const Request r = ParseRequest(text);
+    EXPECT_FALSE(std::isfinite(r.start[0]));  // then Validate() names start[0]
+  } catch (const JsonError& e) {
+    EXPECT_NE(std::string(e.what()).find("JSON"), std::string::npos);
+  }
+  EXPECT_NE(ErrorOf(R"({"model":"car","start":[0,0,0],"goal":[1,1,0],"horizon":99999999999})")
+                .find("horizon"),
+            std::string::npos);
 }
 
 }  // namespace
