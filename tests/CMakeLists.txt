@@ -35,6 +35,9 @@ tlqr_add_gtest(io_test
 target_compile_definitions(io_test PRIVATE TLQR_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # --- riccati backend (issue 5) ---
+tlqr_add_gtest(riccati_test
+  SOURCES common/optimizer/riccati_optimizer_test.cpp
+  LIBS tlqr_core)
 
 # --- DDS layer, service and client (issue 3) ---
 

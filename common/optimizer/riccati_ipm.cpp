@@ -13,6 +13,8 @@ namespace {
 
 constexpr double kBoundPush = 1e-2, kWarmBoundPush = 1e-6;
 constexpr double kMuInit = 0.1, kWarmMuInit = 1e-6;
+// Absolute tolerance on the constraint violation, as the Ipopt backend sets it.
+constexpr double kConstrViolTol = 1e-10;
 constexpr double kKappaEps = 10, kKappaMu = 0.2, kThetaMu = 1.5, kTauMin = 0.99;
 
 // Ipopt's push of a starting value into the interior of [lo, hi].
@@ -116,9 +118,10 @@ void RiccatiIpm<NX, NU>::InitPrimal(const InitialGuess& guess, bool warm) {
     for (int j = 0; j < n_obs_; ++j) {
       const double dx = cur_.x[t](0) - ocx_[j], dy = cur_.x[t](1) - ocy_[j];
       cur_.sig((t - 1) * n_obs_ + j) =
-          std::max(dx * dx + dy * dy - or2_[j], k * std::max(1.0, or2_[j]));
+          std::max(dx * dx + dy * dy - or2_[j], k);
     }
   }
+  if (terminal_) cur_.x[K_] = xg_;  // as Ipopt's fixed variables (make_parameter)
 }
 
 // Dual start. Cold: bound multipliers 1, lam / yd / nu by least squares (Ipopt). Warm: the
@@ -187,7 +190,8 @@ RiccatiCode RiccatiIpm<NX, NU>::MainLoop() {
   for (;;) {
     const double err = BarrierError(0);
     if (DeadlinePassed()) return RiccatiCode::kTimeout;
-    if (err <= tol_ && err_.dual / obj_scale_ <= 1 && err_.primal <= 1e-4 && err_.compl_ <= 1e-4)
+    if (err <= tol_ && err_.dual / obj_scale_ <= 1 && err_.primal <= kConstrViolTol &&
+        err_.compl_ <= 1e-4)
       return RiccatiCode::kSolveSucceeded;
     if (iterations_ >= options_->max_iterations) return RiccatiCode::kMaxIterations;
     UpdateBarrier();
