@@ -13,7 +13,7 @@ set -euo pipefail
 
 build_packages=(
   build-essential cmake pkg-config git
-  coinor-libipopt-dev libeigen3-dev
+  coinor-libipopt-dev liblapack-dev libblas-dev libeigen3-dev   # ipopt.pc links -llapack -lblas
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
 )
