@@ -229,6 +229,20 @@ std::optional<dds::PlanMessage> Client::WaitReplan(const std::string& plan_id, i
   return found;
 }
 
+bool Client::WaitReplyCount(const std::string& request_id, int n, Clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  return impl_->changed.wait_until(lock, deadline, [&] {
+    auto it = impl_->reply_counts.find(request_id);
+    return it != impl_->reply_counts.end() && it->second >= n;
+  });
+}
+
+std::optional<dds::PlanMessage> Client::WaitLatestPlan(Clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  impl_->changed.wait_until(lock, deadline, [&] { return impl_->latest.has_value(); });
+  return impl_->latest;
+}
+
 std::optional<dds::PlanMessage> Client::LatestPlan() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->latest;

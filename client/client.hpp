@@ -55,6 +55,8 @@ class Client {
   std::optional<dds::PlanMessage> WaitReply(const std::string& request_id, Clock::time_point deadline);
   /// How many replies arrived for `request_id` so far (a retry answered again counts twice).
   int ReplyCount(const std::string& request_id) const;
+  /// Waits until ReplyCount(request_id) >= n; false on timeout.
+  bool WaitReplyCount(const std::string& request_id, int n, Clock::time_point deadline);
 
   /// The newest revision of `plan_id` above `revision`, waiting until `deadline`.
   std::optional<dds::PlanMessage> WaitRevision(const std::string& plan_id, int revision,
@@ -66,6 +68,8 @@ class Client {
                                              Clock::time_point deadline);
   /// The latest plan this client received (e.g. a late joiner's last plan), if any.
   std::optional<dds::PlanMessage> LatestPlan() const;
+  /// LatestPlan(), waiting until `deadline` for one to arrive.
+  std::optional<dds::PlanMessage> WaitLatestPlan(Clock::time_point deadline);
 
   /// Publishes one tracking report (client_id is filled in).
   void Report(dds::TrackingReport report);

@@ -40,5 +40,6 @@ tlqr_add_gtest(riccati_test
   LIBS tlqr_core)
 
 # --- DDS layer, service and client (issue 3) ---
+include(${CMAKE_CURRENT_SOURCE_DIR}/service_tests.cmake)
 
 # --- containers and network-namespace hosts (issue 6) ---

@@ -1,0 +1,120 @@
+// The RAII layer over a real (in-process, loopback) DDS domain: matching, write/take,
+// transient-local history for a late reader, per-client topic filters, guard conditions.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <thread>
+
+#include "dds/mapping.hpp"
+#include "dds/topics.hpp"
+
+namespace tlqr::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+class Endpoint : public ::testing::Test {
+ protected:
+  // The built-in loopback configuration, on a domain no other test uses.
+  void SetUp() override { unsetenv("CYCLONEDDS_URI"); }
+  Participant participant_{DomainOptions{171, ""}};
+};
+
+TEST_F(Endpoint, UsesTheBuiltInLoopbackConfigWhenNothingIsGiven) {
+  EXPECT_EQ(participant_.config_source(), "builtin");
+  EXPECT_EQ(ConfigSource({0, "/x.xml"}), "file:/x.xml");
+  EXPECT_NE(std::string(kLoopbackConfig).find("<AllowMulticast>false"), std::string::npos);
+}
+
+TEST_F(Endpoint, WriterMatchesReaderAndSampleArrives) {
+  Topic<tlqr_idl_TrackingReport> topic(participant_);
+  Reader<tlqr_idl_TrackingReport> reader(participant_, topic, qos::Tracking());
+  Writer<tlqr_idl_TrackingReport> writer(participant_, topic, qos::Tracking());
+  ASSERT_TRUE(writer.WaitForReaders(1, 5000ms));
+  writer.Write(TrackingSample({"c1", "p", 0, 3, Eigen::Vector3d(1, 2, 3), 0.1}).get());
+  WaitSet ws(participant_);
+  ws.Attach(reader.read_condition(), 1);
+  ASSERT_FALSE(ws.Wait(5s).empty());
+  int seen = 0;
+  reader.Take([&](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
+    const TrackingReport r = ToTrackingReport(s);
+    EXPECT_EQ(r.client_id, "c1");
+    EXPECT_EQ(r.step, 3);
+    ++seen;
+  });
+  EXPECT_EQ(seen, 1);
+}
+
+TEST_F(Endpoint, LateReaderGetsTheLatestPlanPerClientOnly) {
+  Topic<tlqr_idl_Plan> topic(participant_);
+  Writer<tlqr_idl_Plan> writer(participant_, topic, qos::PlanWriter());
+  for (int rev = 0; rev < 3; ++rev) {
+    PlanMessage m;
+    m.client_id = "late";
+    m.plan = Plan::Failure(Status::kBusy, "rev " + std::to_string(rev));
+    m.plan.revision = rev;
+    writer.Write(PlanSample(m).get());
+  }
+  Reader<tlqr_idl_Plan> reader(participant_, topic, qos::PlanReader());
+  WaitSet ws(participant_);
+  ws.Attach(reader.read_condition(), 1);
+  ASSERT_FALSE(ws.Wait(5s).empty());
+  std::vector<int> revisions;
+  reader.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { revisions.push_back(s.revision); });
+  EXPECT_EQ(revisions, std::vector<int>{2});
+}
+
+bool OnlyClientB(const void* sample, void*) {
+  return std::strcmp(static_cast<const tlqr_idl_Plan*>(sample)->client_id, "b") == 0;
+}
+
+TEST_F(Endpoint, TopicFilterDropsOtherClientsPlans) {
+  Topic<tlqr_idl_Plan> wtopic(participant_);
+  Topic<tlqr_idl_Plan> rtopic(participant_);
+  rtopic.SetFilter(&OnlyClientB, nullptr);
+  Reader<tlqr_idl_Plan> reader(participant_, rtopic, qos::PlanReader());
+  Writer<tlqr_idl_Plan> writer(participant_, wtopic, qos::PlanWriter());
+  ASSERT_TRUE(writer.WaitForReaders(1, 5000ms));
+  for (const char* id : {"a", "b", "c"}) {
+    PlanMessage m;
+    m.client_id = id;
+    m.plan = Plan::Failure(Status::kBusy, id);
+    writer.Write(PlanSample(m).get());
+  }
+  ASSERT_TRUE(writer.WaitForAcks(5000ms));
+  std::vector<std::string> got;
+  reader.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { got.emplace_back(s.client_id); });
+  EXPECT_EQ(got, std::vector<std::string>{"b"});
+}
+
+TEST_F(Endpoint, GuardConditionWakesAWaitingThread) {
+  GuardCondition guard(participant_);
+  WaitSet ws(participant_);
+  ws.Attach(guard.get(), 7);
+  std::thread t([&] {
+    std::this_thread::sleep_for(50ms);
+    guard.Trigger();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const auto woke = ws.Wait(10s);
+  t.join();
+  ASSERT_EQ(woke.size(), 1u);
+  EXPECT_EQ(woke[0], 7);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_TRUE(guard.triggered());
+}
+
+TEST_F(Endpoint, FailedCallThrowsErrorNamingTheCall) {
+  try {
+    Check(dds_create_topic(-5, &tlqr_idl_Plan_desc, "x", nullptr, nullptr), "dds_create_topic");
+    FAIL() << "expected Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dds_create_topic"), std::string::npos);
+    EXPECT_LT(e.code(), 0);
+  }
+}
+
+}  // namespace
+}  // namespace tlqr::dds

@@ -1,0 +1,10 @@
+# Multi-process tests of the DDS service: each test starts its own tlqr_server on its own
+# DDS domain (built-in loopback configuration) and stops it, even on failure.
+add_executable(service_integration_test service_test.cpp)
+target_link_libraries(service_integration_test PRIVATE tlqr_client_lib nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main tlqr_warnings)
+target_compile_definitions(service_integration_test PRIVATE
+  TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>" TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
+add_dependencies(service_integration_test tlqr_server tlqr_client)
+gtest_discover_tests(service_integration_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS "integration;dds")

@@ -1,0 +1,87 @@
+#pragma once
+// Fixture of the multi-process service tests: one tlqr_server per test on its own DDS domain,
+// with the built-in loopback configuration (CYCLONEDDS_URI is cleared), stopped at the end
+// of the test whatever happens (see process.hpp).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "client.hpp"
+#include "process.hpp"
+
+namespace tlqr::testing {
+
+inline std::string TestTmp(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::temp_directory_path() / "tlqr_service_tests";
+  std::filesystem::create_directories(dir);
+  return (dir / (std::string(info->name()) + "-" + name)).string();
+}
+
+class Service : public ::testing::Test {
+ protected:
+  void SetUp() override { unsetenv("CYCLONEDDS_URI"); }
+
+  void TearDown() override {
+    clients_.clear();
+    if (HasFailure() && server_) std::cerr << "---- server log ----\n" << server_->Log();
+  }
+
+  /// Starts the server on `domain` and waits until a client sees it.
+  void StartServer(int domain, std::vector<std::string> extra = {}) {
+    domain_ = domain;
+    std::vector<std::string> argv{TLQR_SERVER_EXE, "--domain", std::to_string(domain),
+                                  "--log-level", "debug"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    server_ = std::make_unique<Process>(argv, TestTmp("server.log"));
+    participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain, ""});
+    ASSERT_TRUE(NewClient().WaitForServer(std::chrono::seconds(20))) << server_->Log();
+  }
+
+  client::Client& NewClient(const std::string& id = "") {
+    clients_.push_back(std::make_unique<client::Client>(*participant_, client::ClientOptions{id}));
+    return *clients_.back();
+  }
+
+  static Request Small(double gx, double gy, int horizon = 10) {
+    Request r;
+    r.model = "unicycle";
+    r.start = {0, 0, 0};
+    r.goal = {gx, gy, 0};
+    r.horizon = horizon;
+    r.dt = 0.5;
+    r.initial_guess = "interpolate";
+    return r;
+  }
+
+  static Request Paper() {
+    Request r;
+    r.model = "car";
+    r.start = {-1.5, 0.5, 0};
+    r.goal = {-0.5, 1.0, 0};
+    r.horizon = 20;
+    r.dt = 0.7;
+    return r;
+  }
+
+  std::vector<std::string> ClientArgs(std::vector<std::string> args) const {
+    args.insert(args.begin(), TLQR_CLIENT_EXE);
+    args.insert(args.end(), {"--domain", std::to_string(domain_)});
+    return args;
+  }
+
+  // Destroyed in reverse: clients, participant, then the server process.
+  std::unique_ptr<Process> server_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::vector<std::unique_ptr<client::Client>> clients_;
+  int domain_ = 0;
+};
+
+inline std::string WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace tlqr::testing

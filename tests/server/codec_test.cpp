@@ -1,0 +1,112 @@
+// The front <-> worker wire format (server/codec.hpp).
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include "codec.hpp"
+
+namespace tlqr::server {
+namespace {
+
+Request SomeRequest() {
+  Request r;
+  r.model = "car";
+  r.model_params = {{"wheelbase", 0.4}};
+  r.start = {-1.5, 0.5, 0};
+  r.goal = {-0.5, 1, 0};
+  r.horizon = 2;
+  r.dt = 0.7;
+  r.weights.Qf = Numbers{100, 100, 100};
+  r.obstacles = {{{-1, 0.75}, 0.1}};
+  r.replan_threshold = 0.2;
+  r.warm_start = WarmStart{{{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}, {{0.1, 0.2}, {0.3, 0.4}}, std::nullopt};
+  r.max_iterations = 9;
+  return r;
+}
+
+TEST(Codec, RequestRoundTripsToTheSameBytes) {
+  const std::string bytes = EncodeRequest(SomeRequest());
+  const Request back = DecodeRequest(bytes);
+  EXPECT_EQ(EncodeRequest(back), bytes);
+  EXPECT_EQ(back.obstacles[0].center, (Numbers{-1, 0.75}));
+  EXPECT_EQ(back.warm_start->controls[1], (Numbers{0.3, 0.4}));
+  EXPECT_FALSE(back.warm_start->multipliers.has_value());
+  EXPECT_EQ(back.max_iterations, 9);
+  EXPECT_FALSE(back.noise_eps.has_value());
+}
+
+TEST(Codec, DifferentRequestsEncodeDifferently) {
+  Request a = SomeRequest(), b = SomeRequest();
+  b.goal[1] = 1.0000000001;
+  EXPECT_NE(EncodeRequest(a), EncodeRequest(b));
+}
+
+TEST(Codec, PlanAndJobRoundTrip) {
+  Plan p;
+  p.status = Status::kMaxIterations;
+  p.message = "max_iterations: raise it";
+  p.nx = 3;
+  p.nu = 2;
+  p.horizon = 2;
+  p.nominal.states = Eigen::MatrixXd::Random(3, 3);
+  p.nominal.controls = Eigen::MatrixXd::Random(2, 2);
+  p.gains = {Eigen::MatrixXd::Random(2, 3), Eigen::MatrixXd::Random(2, 3)};
+  p.covariance = std::vector<Eigen::MatrixXd>(3, Eigen::MatrixXd::Identity(3, 3));
+  p.details.raw_code = -1;
+  const Plan q = DecodePlan(EncodePlan(p));
+  EXPECT_EQ(q.status, Status::kMaxIterations);
+  EXPECT_EQ(q.message, p.message);
+  EXPECT_EQ(q.nominal.states, p.nominal.states);
+  EXPECT_EQ(q.gains[1], p.gains[1]);
+  EXPECT_EQ(q.covariance->size(), 3u);
+  EXPECT_EQ(q.details.raw_code, -1);
+
+  const SolveJob job{SomeRequest(), std::chrono::steady_clock::now()};
+  const SolveJob back = DecodeJob(EncodeJob(job));
+  EXPECT_EQ(back.deadline, job.deadline);
+  EXPECT_EQ(EncodeRequest(back.request), EncodeRequest(job.request));
+}
+
+TEST(Codec, TruncatedOrForeignFramesAreRefused) {
+  const std::string plan = EncodePlan(Plan::Failure(Status::kBusy, "x"));
+  EXPECT_THROW(DecodePlan(plan.substr(0, plan.size() - 1)), CodecError);
+  EXPECT_THROW(DecodePlan(plan + "z"), CodecError);
+  EXPECT_THROW(DecodeJob(plan), CodecError);
+  std::string huge = EncodeRequest(SomeRequest());
+  huge[0] = '\xff';  // first field (model) claims an absurd length
+  EXPECT_THROW(DecodeRequest(huge), CodecError);
+}
+
+TEST(Codec, FramesCrossASocketPair) {
+  int sv[2];
+  ASSERT_EQ(socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  const std::string big(3 << 20, 'a');  // larger than a socket buffer: needs partial writes
+  std::thread writer([&] {
+    WriteFrame(sv[0], "hello");
+    WriteFrame(sv[0], big);
+    close(sv[0]);
+  });
+  std::string got;
+  EXPECT_EQ(ReadFrame(sv[1], got, std::nullopt), ReadStatus::kOk);
+  EXPECT_EQ(got, "hello");
+  EXPECT_EQ(ReadFrame(sv[1], got, std::nullopt), ReadStatus::kOk);
+  EXPECT_EQ(got.size(), big.size());
+  EXPECT_EQ(ReadFrame(sv[1], got, std::nullopt), ReadStatus::kClosed);
+  writer.join();
+  close(sv[1]);
+}
+
+TEST(Codec, ReadTimesOutWhenNothingComes) {
+  int sv[2];
+  ASSERT_EQ(socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  std::string got;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(30);
+  EXPECT_EQ(ReadFrame(sv[1], got, deadline), ReadStatus::kTimeout);
+  close(sv[0]);
+  close(sv[1]);
+}
+
+}  // namespace
+}  // namespace tlqr::server

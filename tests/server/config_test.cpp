@@ -1,0 +1,69 @@
+// TOML configuration (server/config.hpp).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "config.hpp"
+
+namespace tlqr::server {
+namespace {
+
+std::string WriteTemp(const std::string& text) {
+  char path[] = "/tmp/tlqr_config_testXXXXXX";
+  const int fd = mkstemp(path);
+  close(fd);
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Config, FileOverridesDefaults) {
+  const std::string path = WriteTemp(
+      "[dds]\ndomain = 12\n[server]\nworkers = 3\nqueue_capacity = 5\n"
+      "[planner]\ntolerance = 1e-7\n[monitor]\nenabled = false\ncooldown_ms = 50\n");
+  ServerConfig c;
+  LoadConfigFile(path, c);
+  std::remove(path.c_str());
+  EXPECT_EQ(c.dds.domain, 12);
+  EXPECT_EQ(c.pool.workers, 3);
+  EXPECT_EQ(c.pool.queue_capacity, 5);
+  EXPECT_DOUBLE_EQ(c.pool.planner.tolerance, 1e-7);
+  EXPECT_FALSE(c.monitor.enabled);
+  EXPECT_EQ(c.monitor.cooldown.count(), 50);
+  EXPECT_EQ(c.default_deadline_ms, ServerConfig{}.default_deadline_ms) << "untouched keys keep defaults";
+}
+
+TEST(Config, UnknownKeyIsNamed) {
+  const std::string path = WriteTemp("[server]\nwrokers = 3\n");
+  ServerConfig c;
+  try {
+    LoadConfigFile(path, c);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server.wrokers"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Config, WrongTypeIsNamed) {
+  const std::string path = WriteTemp("[monitor]\nreplan_threshold = \"high\"\n");
+  ServerConfig c;
+  try {
+    LoadConfigFile(path, c);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("monitor.replan_threshold"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Config, TheShippedExampleLoads) {
+  ServerConfig c;
+  EXPECT_NO_THROW(LoadConfigFile(TLQR_SERVER_EXAMPLE_TOML, c));
+  EXPECT_EQ(c.pool.queue_capacity, 64);
+}
+
+}  // namespace
+}  // namespace tlqr::server

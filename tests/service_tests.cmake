@@ -1,0 +1,13 @@
+# Tests of the DDS layer, the server and the client (issue 3), included from
+# tests/CMakeLists.txt. Paths are absolute so that this file does not depend on the includer.
+set(_svc ${CMAKE_CURRENT_LIST_DIR})
+tlqr_add_gtest(dds_test
+  SOURCES ${_svc}/common/dds/mapping_test.cpp ${_svc}/common/dds/endpoint_test.cpp
+  LIBS tlqr_dds)
+tlqr_add_gtest(server_test
+  SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp
+          ${_svc}/server/config_test.cpp ${_svc}/server/monitor_test.cpp
+  LIBS tlqr_server_lib)
+target_compile_definitions(server_test PRIVATE
+  TLQR_SERVER_EXAMPLE_TOML="${_svc}/../server/tlqr_server.example.toml")
+add_subdirectory(${_svc}/integration ${CMAKE_CURRENT_BINARY_DIR}/integration)
