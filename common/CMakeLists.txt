@@ -21,11 +21,22 @@ add_library(tlqr_core STATIC
   optimizer/riccati_ipm_eval.cpp
   optimizer/riccati_linesearch.cpp
   lqr/tvlqr.cpp
+  lqr/tracking_tube.cpp
   sim/simulator.cpp
   planner/planner.cpp
 )
 target_include_directories(tlqr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tlqr_core PUBLIC tlqr_types PRIVATE PkgConfig::IPOPT tlqr_warnings)
+
+# The paper's evaluation (Fig. 3 sweep, Theorem 1, replan rule). No DDS, no JSON.
+add_library(tlqr_eval STATIC
+  eval/replan_rule.cpp
+  eval/stats.cpp
+  eval/sweep.cpp
+  eval/sweep_fits.cpp
+)
+target_include_directories(tlqr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tlqr_eval PUBLIC tlqr_core Threads::Threads PRIVATE tlqr_warnings)
 
 # JSON mapping of the value types (nlohmann-json). No optimizer.
 add_library(tlqr_json STATIC

@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "lqr/tracking_tube.hpp"
 #include "lqr/tvlqr.hpp"
 #include "optimizer/initial_guess.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
@@ -155,6 +156,8 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
       const Eigen::MatrixXd Sw = sigma * sigma * Eigen::MatrixXd::Identity(plan.nx, plan.nx);
       plan.covariance = PredictCovariance(lin, plan.gains, Sw);
       plan.noise_sigma = sigma;
+      plan.predicted_cost = PredictExpectedCost(problem, plan.nominal, lin, plan.gains,
+                                                *plan.covariance, plan.cost).total();
     }
   }
   plan.details.solve_time_ms = Ms(Clock::now() - t0);
