@@ -8,7 +8,8 @@
 # fixed subnet, ${TLQR_NET}.0/24; the containers have fixed addresses and Cyclone DDS uses them
 # as explicit peers, with multicast off (cyclonedds-compose.xml). Configs are mounted read-only.
 # Variables (all optional): TLQR_IMAGE, TLQR_BASE (build base), TLQR_NET (first three octets),
-# TLQR_EPS, TLQR_STEPS, TLQR_TRACES (a host folder for the traces; default a named volume).
+# TLQR_EPS (noise), TLQR_STEP_MS (wall time per simulated step), TLQR_LOG_LEVEL (server),
+# TLQR_TRACES (a host folder for the traces, writable by uid 10001; default a named volume).
 x-tlqr: &tlqr
   image: ${TLQR_IMAGE:-tlqr:latest}
   build:
@@ -27,7 +28,7 @@ x-tlqr: &tlqr
 services:
   server:
     <<: *tlqr
-    command: ["tlqr_server"]
+    command: ["tlqr_server", "--log-level", "${TLQR_LOG_LEVEL:-info}"]
     volumes:
       - ./cyclonedds-compose.xml:/etc/tlqr/cyclonedds.xml:ro
     networks:
@@ -36,8 +37,10 @@ services:
 
   client1:
     <<: *tlqr
-    command: ["tlqr_client", "run", "/etc/tlqr/request.json",
-              "--eps", "${TLQR_EPS:-0.1}", "--seed", "1",
+    # a push at step 3 (0.3 m in x and y) makes sure the monitor replans for this one
+    command: ["tlqr_client", "run", "/etc/tlqr/request.json", "--client-id", "client1",
+              "--eps", "${TLQR_EPS:-0.1}", "--seed", "1", "--step-ms", "${TLQR_STEP_MS:-500}",
+              "--disturb-step", "3", "--disturb", "0.3,0.3,0",
               "--trace", "/var/lib/tlqr/traces/client1.json"]
     depends_on:
       server:
@@ -54,8 +57,8 @@ services:
 
   client2:
     <<: *tlqr
-    command: ["tlqr_client", "run", "/etc/tlqr/request.json",
-              "--eps", "${TLQR_EPS:-0.1}", "--seed", "2",
+    command: ["tlqr_client", "run", "/etc/tlqr/request.json", "--client-id", "client2",
+              "--eps", "${TLQR_EPS:-0.1}", "--seed", "2", "--step-ms", "${TLQR_STEP_MS:-500}",
               "--trace", "/var/lib/tlqr/traces/client2.json"]
     depends_on:
       server:

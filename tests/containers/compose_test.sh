@@ -10,16 +10,18 @@
 #  3. the compose setup up on its internal network (server + two `tlqr_client run`); checks the
 #     network is internal with no address on the host's side, the image runs as non-root and
 #     has a healthcheck;
-#  4. once both clients follow a plan, the server container is killed, left down a while and
-#     started again; then both clients must exit 0, and their traces must show a plan, at
-#     least one replan in all, and the clients carrying on after the restart
-#     (tests/netns/check_traces.py);
+#  4. once the server's log shows a plan for both clients and a replan (client1 is pushed at
+#     step 3), the server container is killed, left down a while and started again; once it is
+#     healthy, each client container (still in its run) must get a plan from it; then both
+#     clients must exit 0, and their traces must show the whole run on a plan with at least one
+#     replan in all (tests/netns/check_traces.py);
 #  5. a trap tears everything down even on failure: the compose project (containers, network,
 #     volume), the images built here, the private dockerd (by pid) and its state.
 #
 # Needs root and tools/install-deps.sh --with-containers. Env: TLQR_NET (the test network's
 # first three octets, default 10.93.18), TLQR_CACHE_DIR, TLQR_OWN_DOCKERD, TLQR_DOCKER,
-# TLQR_COMPOSE, TLQR_EPS, TLQR_DOWN_S (seconds the server stays down, default 4).
+# TLQR_COMPOSE, TLQR_EPS, TLQR_STEP_MS (default 1500: the runs last ~30 s),
+# TLQR_DOWN_S (seconds the server stays down, default 4).
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -60,7 +62,7 @@ work="$(mktemp -d /var/tmp/tlqr-ctest.XXXXXX)"
 mkdir -p "$work/traces" "$work/logs"
 chmod 0777 "$work/traces"   # the containers run as user tlqr (uid 10001)
 compose_env=(env TLQR_IMAGE="$image" TLQR_NET="$net" TLQR_TRACES="$work/traces"
-             TLQR_EPS="${TLQR_EPS:-0.3}")
+             TLQR_EPS="${TLQR_EPS:-0.1}" TLQR_STEP_MS="${TLQR_STEP_MS:-1500}" TLQR_LOG_LEVEL=debug)
 project_up=0
 images_made=()
 
@@ -144,37 +146,39 @@ fi
   fail "the server is not at its fixed address $net.10"
 
 # --- 4. kill and restart the server mid-run ---------------------------------------------------
-# Both clients have a plan once their logs say so (or they already finished).
-wait_plans() {
-  local t0=$SECONDS c
-  while [ $((SECONDS - t0)) -lt 120 ]; do
-    local n=0
-    for c in "${client_cids[@]}"; do
-      if "$DOCKER" logs "$c" 2>&1 | grep -Eqi 'plan|revision'; then n=$((n + 1)); fi
-    done
-    [ "$n" -eq 2 ] && return 0
-    sleep 0.5
-  done
-  return 1
-}
-wait_plans || fail "the clients got no plan within 120 s"
+# Both clients follow a plan and client1 (pushed at step 3) has had a replan once the
+# server's debug log says so.
+server_log_has() { "$DOCKER" logs "$server_cid" 2>&1 | grep -Fq "$1"; }
+t0=$SECONDS
+until server_log_has "reply client1/" && server_log_has "reply client2/" && server_log_has "replan client1"; do
+  [ $((SECONDS - t0)) -lt 120 ] || fail "within 120 s the server's log shows no plan for both clients and no replan"
+  sleep 0.5
+done
 for c in "${client_cids[@]}"; do
   [ "$("$DOCKER" inspect -f '{{.State.Running}}' "$c")" = true ] ||
     fail "client $c finished before the server could be killed: the run is too short for this test"
 done
-phase first_plans
+phase plans_and_replan
 say "killing the server container mid-run, for ${down_s} s"
-date +%s.%N >"$work/traces/server_killed_at"
 compose kill server >/dev/null 2>&1 || fail "compose kill server failed"
 sleep "$down_s"
 compose start server >/dev/null 2>&1 || fail "compose start server failed"
-date +%s.%N >"$work/traces/server_restarted_at"
 t0=$SECONDS
 until [ "$("$DOCKER" inspect -f '{{.State.Health.Status}}' "$server_cid")" = healthy ]; do
   [ $((SECONDS - t0)) -lt 90 ] || fail "the restarted server did not become healthy within 90 s"
   sleep 1
 done
 say "the restarted server is healthy after $((SECONDS - t0)) s"
+# Recovery: from inside each client container, still in its run, the restarted server answers.
+for i in 1 2; do
+  c="${client_cids[$((i - 1))]}"
+  [ "$("$DOCKER" inspect -f '{{.State.Running}}' "$c")" = true ] ||
+    fail "client$i finished before the server was back: the run is too short for this test"
+  "$DOCKER" exec "$c" tlqr_client plan /etc/tlqr/request.json -o /dev/null --timeout-ms 20000 \
+    --client-id "client$i-after-restart" >"$work/logs/client$i-after-restart.log" 2>&1 ||
+    { cat "$work/logs/client$i-after-restart.log" >&2; fail "client$i's container got no plan from the restarted server"; }
+done
+say "both client containers got plans from the restarted server"
 phase restart
 
 # --- 5. the clients finish; their exit codes and traces --------------------------------------
@@ -190,9 +194,6 @@ done
 "$DOCKER" logs "$server_cid" >"$work/logs/server.log" 2>&1
 [ "${rcs[0]}" = 0 ] && [ "${rcs[1]}" = 0 ] ||
   { tail -n 30 "$work/logs/client1.log" "$work/logs/client2.log" >&2; fail "client exit codes ${rcs[*]} (want 0 0)"; }
-python3 "$src/tests/netns/check_traces.py" \
-  --killed-at "$(cat "$work/traces/server_killed_at")" \
-  --restarted-at "$(cat "$work/traces/server_restarted_at")" \
-  "$work/traces/client1.json" "$work/traces/client2.json" || fail "the traces do not show plans, a replan and recovery"
+python3 "$src/tests/netns/check_traces.py" "$work/traces/client1.json" "$work/traces/client2.json" || fail "the traces do not show plans, a replan and recovery"
 phase checks
 echo "compose_test: 1 passed, 0 failed"

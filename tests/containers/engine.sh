@@ -82,6 +82,8 @@ engine_start() {
 
 engine_stop() {
   [ "${ENGINE_OWN:-0}" = 1 ] || return 0
+  local -    # best effort from here on, whatever the caller's set -e / pipefail
+  set +e +o pipefail
   ENGINE_OWN=0
   if [ -n "$ENGINE_PID" ] && kill -0 "$ENGINE_PID" 2>/dev/null; then
     kill -TERM "$ENGINE_PID" 2>/dev/null || true
@@ -97,7 +99,7 @@ engine_stop() {
     wait "$ENGINE_PID" 2>/dev/null || true
   fi
   # Whatever its shutdown left mounted (overlays, shm, netns files) under our roots.
-  local m
+  local m root
   for root in "$ENGINE_EXEC_ROOT" "$ENGINE_WORK"; do
     [ -n "$root" ] || continue
     awk '{ print $5 }' /proc/self/mountinfo | grep -F "$root" | sort -r | while read -r m; do

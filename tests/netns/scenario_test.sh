@@ -6,14 +6,16 @@
 #   scenario_test.sh --server BIN --client BIN --request REQ.json --scenario restart|faults
 #                    [--log-dir DIR]
 #
-#   restart: once both clients follow a plan the server is killed (SIGKILL), left down a while
-#            and started again; both clients must exit 0 and their traces must show a plan, at
-#            least one replan in all, and the clients carrying on after the restart.
-#   faults:  c1 loses 20 % of its packets for the whole run and c2's cable is pulled for a while
-#            mid-run; both clients must still exit 0 with a plan, and a replan in all.
+#   Both: client1 is pushed at step 3; once the server's log shows a plan for both clients
+#   and client1's replan, the fault comes:
+#   restart: the server is killed (SIGKILL), left down a while and started again; each client
+#            host must then get a plan from it while its run goes on;
+#   faults:  c1 loses 20 % of its packets from then on and c2's cable is pulled for a while.
+#   Then both clients must exit 0 and their traces must show the whole run on a plan with at
+#   least one replan in all (check_traces.py).
 #
-# Needs root. Env: TLQR_EPS (default 0.3), TLQR_DOWN_S (default 4), TLQR_RUN_ARGS (more
-# `tlqr_client run` flags).
+# Needs root. Env: TLQR_EPS (default 0.1), TLQR_STEP_MS (default 1000), TLQR_DOWN_S
+# (default 4), TLQR_RUN_ARGS (more `tlqr_client run` flags).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 server="" client="" request="" scenario="" log_dir=""
@@ -44,7 +46,8 @@ netns_cleanup_hook() {
   [ -z "$log_dir" ] || { mkdir -p "$log_dir" && cp -r "$work"/. "$log_dir/"; }
   rm -rf "$work"
 }
-eps="${TLQR_EPS:-0.3}"
+eps="${TLQR_EPS:-0.1}"
+step_ms="${TLQR_STEP_MS:-1000}"
 down_s="${TLQR_DOWN_S:-4}"
 read -r -a run_args <<<"${TLQR_RUN_ARGS:-}"
 
@@ -59,7 +62,7 @@ netns_cyclone_config "$cfg" "tlqr-$scenario-$$"
 unset CYCLONEDDS_URI
 
 start_server() {
-  netns_spawn server "$work/server$1.log" "$server" --dds-config "$cfg"
+  netns_spawn server "$work/server$1.log" "$server" --dds-config "$cfg" --log-level debug
   server_pid=$NETNS_LAST_PID
 }
 start_server 1
@@ -76,30 +79,40 @@ say "plan over the namespace network after $((SECONDS - t0)) s"
 
 client_pids=()
 for i in 1 2; do
-  netns_spawn "c$i" "$work/client$i.log" "$client" run "$request" --eps "$eps" --seed "$i" \
+  push=()
+  # client1 is pushed at step 3 so that the monitor surely replans
+  [ "$i" = 2 ] || push=(--disturb-step 3 --disturb 0.3,0.3,0)
+  netns_spawn "c$i" "$work/client$i.log" "$client" run "$request" --client-id "client$i" \
+    --eps "$eps" --seed "$i" --step-ms "$step_ms" "${push[@]}" \
     --dds-config "$cfg" --trace "$work/client$i.json" "${run_args[@]}"
   client_pids+=("$NETNS_LAST_PID")
 done
 
-# Both clients follow a plan once their traces or logs say so.
+# Both clients follow a plan and client1 has had its replan once the server's log says so.
 t0=$SECONDS
-until [ "$(grep -Eli 'plan|revision' "$work/client1.log" "$work/client2.log" 2>/dev/null | wc -l)" -eq 2 ]; do
-  [ $((SECONDS - t0)) -lt 60 ] || fail "the clients got no plan within 60 s"
+until grep -Fq "reply client1/" "$work/server1.log" && grep -Fq "reply client2/" "$work/server1.log" &&
+      grep -Fq "replan client1" "$work/server1.log"; do
+  [ $((SECONDS - t0)) -lt 60 ] || fail "within 60 s the server's log shows no plan for both clients and no replan"
   sleep 0.2
 done
 for p in "${client_pids[@]}"; do
   kill -0 "$p" 2>/dev/null || fail "a client finished before the fault: the run is too short for this test"
 done
 
-extra=()
 if [ "$scenario" = restart ]; then
   say "killing tlqr_server (pid $server_pid) for $down_s s"
-  killed_at=$(date +%s.%N)
   netns_stop "$server_pid" KILL
   sleep "$down_s"
   start_server 2
-  restarted_at=$(date +%s.%N)
-  extra=(--killed-at "$killed_at" --restarted-at "$restarted_at")
+  # Recovery: from each client host, while its run goes on, the restarted server answers.
+  for i in 1 2; do
+    netns_exec "c$i" "$client" plan "$request" --dds-config "$cfg" --timeout-ms 20000 \
+      --client-id "client$i-after-restart" -o /dev/null >"$work/client$i-after-restart.log" 2>&1 ||
+      fail "host c$i got no plan from the restarted server"
+    kill -0 "${client_pids[$((i - 1))]}" 2>/dev/null ||
+      fail "client$i finished before the server was back: the run is too short for this test"
+  done
+  say "both client hosts got plans from the restarted server"
 else
   netns_loss c1 20
   say "c1: 20 % packet loss; c2: cable out for $down_s s"
@@ -122,7 +135,7 @@ done
 [ "$scenario" != faults ] || say "c1 dropped $(netns_loss_dropped c1) packets"
 [ "${rcs[0]}" = 0 ] && [ "${rcs[1]}" = 0 ] || fail "client exit codes ${rcs[*]} (want 0 0)"
 kill -0 "$server_pid" 2>/dev/null || fail "tlqr_server died"
-python3 "$here/check_traces.py" "${extra[@]}" "$work/client1.json" "$work/client2.json" ||
+python3 "$here/check_traces.py" "$work/client1.json" "$work/client2.json" ||
   fail "the traces do not show plans, a replan and recovery"
 netns_stop "$server_pid" TERM
 say "took $((SECONDS - t_start)) s"
