@@ -107,8 +107,8 @@ phase base_image
 # folders and .git stay out; a plain source tree without git is sent whole but for build*/.
 if git -C "$src" rev-parse --show-toplevel >/dev/null 2>&1; then
   (cd "$src" && git ls-files -z --cached --others --exclude-standard |
-     xargs -0 -I{} sh -c '[ -e "{}" ] && printf "%s\0" "{}"' |
-     tar --null -T - -cf "$work/context.tar")
+     while IFS= read -r -d '' f; do [ ! -e "$f" ] || printf '%s\0' "$f"; done |
+     tar --null --no-recursion -T - -cf "$work/context.tar")
 else
   tar -C "$src" --exclude='./build*' --exclude=./.git -cf "$work/context.tar" .
 fi
