@@ -11,3 +11,4 @@ target_link_libraries(tlqr_client_lib
 
 add_executable(tlqr_client main.cpp)
 target_link_libraries(tlqr_client PRIVATE tlqr_client_lib tlqr_json CLI11::CLI11 tlqr_warnings)
+include(evaluate.cmake)

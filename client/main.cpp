@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "client.hpp"
+#include "evaluate_command.hpp"
 #include "io/json_io.hpp"
 #include "planner/planner.hpp"
 #include "run.hpp"
@@ -71,7 +72,10 @@ int main(int argc, char** argv) {
   run->add_option("--step-ms", step_ms, "wall time per step (0 = as fast as possible)");
   run->add_option("--replan-wait-ms", replan_wait_ms, "how long to hold for a replan");
   run->add_flag("--no-replan", [&](int64_t) { run_options.follow_replans = false; }, "ignore revisions");
+  client::EvaluateOptions evaluate_options;
+  auto* evaluate = client::AddEvaluateCommand(app, evaluate_options);
   CLI11_PARSE(app, argc, argv);
+  if (evaluate->parsed()) return client::RunEvaluate(evaluate_options);
 
   Plan result;
   try {

@@ -7,14 +7,18 @@ namespace tlqr {
 namespace {
 
 template <class Get>
-PowerLawFit Fit(const SweepResult& s, double eps_max, Get get) {
+std::optional<PowerLawFit> Fit(const SweepResult& s, double eps_max, Get get) {
   std::vector<double> x, y;
   for (const SweepPoint& p : s.points) {
     if (p.eps > eps_max + 1e-12) continue;
     x.push_back(p.eps);
     y.push_back(get(p));
   }
-  return FitPowerLaw(x, y);
+  try {
+    return FitPowerLaw(x, y);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // fewer than 2 positive points (or one eps)
+  }
 }
 
 }  // namespace
@@ -29,11 +33,7 @@ SweepFits FitSweep(const SweepResult& s, double small_eps_max) {
   f.closed_small = Fit(s, small_eps_max, [](const SweepPoint& p) { return p.nmse_closed.mean; });
   f.open_small = Fit(s, small_eps_max, [](const SweepPoint& p) { return p.nmse_open.mean; });
   f.gap = Fit(s, all, [](const SweepPoint& p) { return p.cost_gap_cv.mean; });
-  try {
-    f.gap_raw = Fit(s, all, [](const SweepPoint& p) { return p.cost_gap.mean; });
-  } catch (const std::invalid_argument&) {
-    f.gap_raw.reset();
-  }
+  f.gap_raw = Fit(s, all, [](const SweepPoint& p) { return p.cost_gap.mean; });
   double log_sum = 0;
   int n = 0;
   for (const SweepPoint& p : s.points) {

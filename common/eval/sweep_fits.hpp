@@ -10,16 +10,18 @@
 
 namespace tlqr {
 
+/// Each fit is empty when its curve has fewer than 2 positive points.
 struct SweepFits {
-  PowerLawFit closed, open;              ///< NMSE over the whole sweep
-  std::optional<PowerLawFit> replan;     ///< when the sweep replanned
-  PowerLawFit closed_small, open_small;  ///< NMSE for eps <= small_eps_max (linear regime)
-  PowerLawFit gap;      ///< control-variate estimate of E[J] - J^p (SweepPoint::cost_gap_cv)
+  std::optional<PowerLawFit> closed, open;  ///< NMSE over the whole sweep
+  std::optional<PowerLawFit> replan;        ///< when the sweep replanned
+  /// NMSE for eps <= small_eps_max (the linear regime)
+  std::optional<PowerLawFit> closed_small, open_small;
+  /// control-variate estimate of E[J] - J^p (SweepPoint::cost_gap_cv)
+  std::optional<PowerLawFit> gap;
   std::optional<PowerLawFit> gap_raw;  ///< plain mean of J - J^p, positive points only
   double ratio_geomean = 0;  ///< geometric mean over the sweep of NMSE open / closed
 };
 
-/// @throws std::invalid_argument when a curve has fewer than 2 positive points.
 SweepFits FitSweep(const SweepResult& sweep, double small_eps_max = 0.05);
 
 /// The point whose eps is nearest to `eps` (nullptr for an empty sweep).
