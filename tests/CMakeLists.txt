@@ -43,3 +43,9 @@ tlqr_add_gtest(riccati_test
 include(${CMAKE_CURRENT_SOURCE_DIR}/service_tests.cmake)
 
 # --- containers and network-namespace hosts (issue 6) ---
+
+# --- evaluation: Fig. 3 sweep, Theorem 1, tube, replan rule (issue 4) ---
+tlqr_add_gtest(eval_test
+  SOURCES common/eval/replan_rule_test.cpp
+          common/eval/sweep_test.cpp
+  LIBS tlqr_eval)
