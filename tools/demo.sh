@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The main job: installs and builds, starts tlqr_server on loopback, runs a client that plans
+# the paper scenario over DDS, tracks it on the simulated noisy car with enough noise to
+# trigger replans, prints the summary, and stops the server (also on failure or Ctrl-C).
+#   tools/demo.sh [--eps E] [--seed S] [--request REQ.json] [--no-build]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build_dir=${BUILD_DIR:-$root/build}
+eps=0.12 seed=3 request=$root/tests/data/paper.json build=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --eps) eps=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
+    --request) request=$2; shift 2 ;;
+    --no-build) build=0; shift ;;
+    *) echo "demo: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[ "$build" = 1 ] && bash "$root/tools/build.sh"
+
+# Loopback only: the shared config when it is there, else the programs' built-in default.
+dds_args=()
+for cfg in "$root/../shared/cyclonedds-loopback.xml" "$root/tools/cyclonedds-loopback.xml"; do
+  if [ -f "$cfg" ]; then dds_args=(--dds-config "$cfg"); break; fi
+done
+domain=$(( 100 + RANDOM % 100 ))
+work=$(mktemp -d)
+server_pid=""
+cleanup() {
+  if [ -n "$server_pid" ] && kill -0 "$server_pid" 2>/dev/null; then
+    kill -TERM "$server_pid"; wait "$server_pid" 2>/dev/null || true
+  fi
+  rm -rf "$work"
+}
+trap cleanup EXIT INT TERM
+
+"$build_dir/server/tlqr_server" "${dds_args[@]}" --domain "$domain" --log-level warn \
+  >"$work/server.log" 2>&1 &
+server_pid=$!
+echo "tlqr_server pid $server_pid on DDS domain $domain (loopback)"
+"$build_dir/client/tlqr_client" run "$request" "${dds_args[@]}" --domain "$domain" \
+  --eps "$eps" --seed "$seed" --timeout-ms 20000 --trace "$work/trace.json" -o "$work/plan.json"
+status=$?
+echo "trace: $(wc -c <"$work/trace.json") bytes; server log:"
+sed 's/^/  /' "$work/server.log" | tail -n 5
+exit $status
