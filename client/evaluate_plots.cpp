@@ -42,10 +42,16 @@ std::string Fig2Script(const PlotInputs& in) {
   s += Fmt("set title 'Planned trajectory (J^p = %.5f) and a typical executed one at {/Symbol e} = %.2f "
            "(median NMSE of 201 runs)'\n", in.plan.cost, in.fig2_eps);
   s += "set xlabel 'p_x'\nset ylabel 'p_y'\nset key below\n";
+  // Obstacles to scale (circle size = radius in x units, equal axes); the margin dashed.
+  // The plan keeps clear of them at the steps t = 1..K only, so a segment between two
+  // steps may cut a corner of a small obstacle (PROBLEM.md section 2).
   int id = 1;
-  for (const CircleObstacle& o : in.problem.obstacles) {
+  for (const Obstacle& o : in.request.obstacles) {
     s += Fmt("set object %d circle at %.9g,%.9g size %.9g fc rgb '#999999' fs solid 0.5 "
-             "border lc rgb '#444444'\n", id++, o.cx, o.cy, o.radius);
+             "border lc rgb '#444444' behind\n", id++, o.center[0], o.center[1], o.radius);
+    if (in.request.obstacle_margin > 0)
+      s += Fmt("set object %d circle at %.9g,%.9g size %.9g fs empty border lc rgb '#444444' "
+               "dt 2 behind\n", id++, o.center[0], o.center[1], o.radius + in.request.obstacle_margin);
   }
   s += Fmt("$ends << EOD\n%.9g %.9g\nEOD\n$goal << EOD\n%.9g %.9g\nEOD\n",
            in.problem.x0(0), in.problem.x0(1), in.problem.xg(0), in.problem.xg(1));
@@ -138,7 +144,7 @@ std::string Render(const std::string& dir, const std::string& name, const std::s
   if (rc != 0)
     return "plot " + name + ".png failed (gnuplot exit " + std::to_string(rc) + "; see " + dir +
            name + ".log; install gnuplot-nox)\n";
-  return "wrote " + dir + name + ".png\n";
+  return "wrote " + name + ".png\n";
 }
 
 }  // namespace
