@@ -43,6 +43,8 @@ tlqr_add_gtest(riccati_test
 include(${CMAKE_CURRENT_SOURCE_DIR}/service_tests.cmake)
 
 # --- containers and network-namespace hosts (issue 6) ---
+add_subdirectory(netns)        # root; tests/netns/netns.sh hosts, label netns
+add_subdirectory(containers)   # root; docker/compose.yaml for real, labels containers;slow
 
 # --- evaluation: Fig. 3 sweep, Theorem 1, tube, replan rule (issue 4) ---
 tlqr_add_gtest(eval_test
