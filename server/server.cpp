@@ -145,7 +145,10 @@ struct Server::Impl {
     if (!valid.ok()) throw Rejection(Status::kInvalidRequest, valid.message);
     const double budget_ms = m->request.deadline_ms.value_or(config.default_deadline_ms);
     const auto deadline = Clock::now() + std::chrono::microseconds(static_cast<long long>(budget_ms * 1000));
-    auto done = [this, m](Plan plan) {
+    auto done = [this, m, received = Clock::now()](Plan plan) {
+      spdlog::debug("solved {}/{}: {:.3f} ms in the server, {:.3f} ms solving", m->client_id,
+                    m->request_id, std::chrono::duration<double, std::milli>(Clock::now() - received).count(),
+                    plan.details.solve_time_ms);
       const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
       try {
         Reply(*m, std::move(plan), keep);

@@ -36,9 +36,11 @@ bool WaitForStatus(dds_entity_t entity, uint32_t status, int n, std::chrono::mil
 template <class T>
 class Topic {
  public:
-  explicit Topic(const Participant& participant)
-      : topic_(Check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(),
-                                      TopicTraits<T>::name(), nullptr, nullptr),
+  explicit Topic(const Participant& participant) : Topic(participant, TopicTraits<T>::name()) {}
+  /// The same type on another topic name (benchmarks, tests).
+  Topic(const Participant& participant, const char* name)
+      : topic_(Check(dds_create_topic(participant.get(), TopicTraits<T>::descriptor(), name,
+                                      nullptr, nullptr),
                      "dds_create_topic")) {}
 
   /// Only samples for which fn(sample, arg) is true reach readers made from this topic.

@@ -1,0 +1,245 @@
+// service_bench: end-to-end plan latency over DDS (K = 20 and K = 1000), throughput with 1, 2
+// and 8 concurrent clients, and replan reaction time, each beside the raw DDS round trip of
+// the same samples (request out, plan of the same size back) measured in the same run
+// against a pong process. Starts its own tlqr_server and pong (and stops only those).
+//
+//   service_bench [--domain 199] [--workers 2] [--k20 200] [--k1000 20] [--seconds 3]
+//
+// DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+#include "client.hpp"
+#include "dds/mapping.hpp"
+#include "dds/topics.hpp"
+#include "process.hpp"
+
+namespace {
+
+using namespace tlqr;
+using client::Clock;
+using Ms = std::chrono::duration<double, std::milli>;
+
+constexpr const char* kPing = "tlqr_bench/ping";
+constexpr const char* kPong = "tlqr_bench/pong";
+constexpr const char* kSetup = "tlqr_bench/setup";
+
+double Pct(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p / 100 * v.size()))];
+}
+
+Request Car(int K) {
+  Request r;
+  r.model = "car";
+  r.start = {-1.5, 0.5, 0};
+  r.goal = {-0.5, 1.0, 0};
+  r.horizon = K;
+  r.dt = 14.0 / K;
+  return r;
+}
+
+// The pong side: answers each ping (a PlanRequest) with the plan it was given on kSetup.
+int RunPong(const dds::DomainOptions& domain) {
+  dds::Participant p(domain);
+  dds::Topic<tlqr_idl_PlanRequest> ping_topic(p, kPing);
+  dds::Topic<tlqr_idl_Plan> pong_topic(p, kPong), setup_topic(p, kSetup);
+  dds::Reader<tlqr_idl_PlanRequest> pings(p, ping_topic, dds::qos::RequestReader());
+  dds::Reader<tlqr_idl_Plan> setup(p, setup_topic, dds::qos::PlanReader());
+  dds::Writer<tlqr_idl_Plan> pongs(p, pong_topic, dds::qos::PlanWriter());
+  dds::WaitSet ws(p);
+  ws.Attach(pings.read_condition(), 1);
+  ws.Attach(setup.read_condition(), 2);
+  dds::PlanMessage answer;
+  for (;;) {
+    ws.WaitForever();
+    setup.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { answer = dds::ToPlanMessage(s); });
+    pings.Take([&](const tlqr_idl_PlanRequest& s, const dds_sample_info_t&) {
+      const dds::RequestMessage m = dds::ToRequestMessage(s);
+      answer.client_id = m.client_id;
+      answer.request_id = m.request_id;
+      pongs.Write(dds::PlanSample(answer).get());
+    });
+  }
+}
+
+// The ping side of the raw round trip.
+class RawRoundTrip {
+ public:
+  explicit RawRoundTrip(const dds::Participant& p)
+      : ping_topic_(p, kPing), pong_topic_(p, kPong), setup_topic_(p, kSetup),
+        pings_(p, ping_topic_, dds::qos::RequestWriter()),
+        setup_(p, setup_topic_, dds::qos::PlanWriter()),
+        pongs_(p, pong_topic_, dds::qos::PlanReader()), ws_(p) {
+    ws_.Attach(pongs_.read_condition(), 1);
+    if (!pings_.WaitForReaders(1, std::chrono::seconds(20)) || !pongs_.WaitForWriters(1, std::chrono::seconds(20))) {
+      throw std::runtime_error("pong process not found");
+    }
+  }
+  /// Round trips of `request` out and `plan` back, in ms.
+  std::vector<double> Measure(const Request& request, const dds::PlanMessage& plan, int n) {
+    setup_.Write(dds::PlanSample(plan).get());
+    setup_.WaitForAcks(std::chrono::seconds(5));
+    std::vector<double> out;
+    for (int i = -3; i < n; ++i) {  // 3 warm-up rounds
+      const std::string id = "ping-" + std::to_string(seq_++);
+      const auto t0 = Clock::now();
+      pings_.Write(dds::RequestSample({"bench", id, request}).get());
+      bool got = false;
+      while (!got) {
+        if (ws_.Wait(std::chrono::seconds(5)).empty()) throw std::runtime_error("pong lost");
+        pongs_.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+          got |= dds::ToPlanMessage(s).request_id == id;
+        });
+      }
+      if (i >= 0) out.push_back(Ms(Clock::now() - t0).count());
+    }
+    return out;
+  }
+
+ private:
+  dds::Topic<tlqr_idl_PlanRequest> ping_topic_;
+  dds::Topic<tlqr_idl_Plan> pong_topic_, setup_topic_;
+  dds::Writer<tlqr_idl_PlanRequest> pings_;
+  dds::Writer<tlqr_idl_Plan> setup_;
+  dds::Reader<tlqr_idl_Plan> pongs_;
+  dds::WaitSet ws_;
+  int seq_ = 0;
+};
+
+struct Latency {
+  std::vector<double> e2e, solve, overhead;
+  dds::PlanMessage last;
+};
+
+Latency MeasurePlans(client::Client& c, const Request& r, int n) {
+  Latency l;
+  for (int i = -2; i < n; ++i) {  // 2 warm-up requests
+    const auto t0 = Clock::now();
+    l.last = c.RequestPlan(r);
+    const double e2e = Ms(Clock::now() - t0).count();
+    if (!l.last.plan.ok()) throw std::runtime_error("plan failed: " + l.last.plan.message);
+    if (i < 0) continue;
+    l.e2e.push_back(e2e);
+    l.solve.push_back(l.last.plan.details.solve_time_ms);
+    l.overhead.push_back(e2e - l.last.plan.details.solve_time_ms);
+  }
+  return l;
+}
+
+double Throughput(const dds::Participant& p, int clients, double seconds) {
+  std::vector<std::unique_ptr<client::Client>> cs;
+  for (int i = 0; i < clients; ++i) cs.push_back(std::make_unique<client::Client>(p));
+  for (auto& c : cs) c->WaitForServer(std::chrono::seconds(10));
+  std::atomic<long> done{0};
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  std::vector<std::thread> threads;
+  const auto t0 = Clock::now();
+  for (auto& c : cs) {
+    threads.emplace_back([&, cl = c.get()] {
+      while (Clock::now() < end) done += cl->RequestPlan(Car(20)).plan.ok();
+    });
+  }
+  for (auto& t : threads) t.join();
+  return done / std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Reaction {
+  std::vector<double> reaction, solve;
+};
+
+Reaction MeasureReplans(client::Client& c, int n) {
+  Reaction out;
+  dds::PlanMessage cur = c.RequestPlan(Car(20));
+  for (int i = 0; i < n; ++i) {
+    const int step = cur.plan.start_step;
+    Eigen::VectorXd x = cur.plan.nominal.states.col(0);
+    x(0) += 0.5;  // far off the plan: above any threshold
+    const auto t0 = Clock::now();
+    c.Report({"", cur.plan.plan_id, cur.plan.revision, step, x, 0.5});
+    auto next = c.WaitRevision(cur.plan.plan_id, cur.plan.revision, Clock::now() + std::chrono::seconds(10));
+    if (!next) throw std::runtime_error("no replan");
+    out.reaction.push_back(Ms(Clock::now() - t0).count());
+    out.solve.push_back(next->plan.details.solve_time_ms);
+    cur = *next;
+  }
+  return out;
+}
+
+void Row(const char* what, const std::vector<double>& e2e, const std::vector<double>& solve,
+         const std::vector<double>& over, const std::vector<double>& raw, const char* target) {
+  std::printf("| %-22s | %5zu | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %-24s |\n", what, e2e.size(),
+              Pct(e2e, 50), Pct(e2e, 99), Pct(solve, 50), Pct(over, 50), Pct(over, 99), Pct(raw, 50), target);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  dds::DomainOptions domain{199, ""};
+  int workers = 2, n20 = 200, n1000 = 20, replans = 30;
+  double seconds = 3;
+  bool pong = false;
+  std::string server = TLQR_SERVER_EXE;
+  CLI::App app{"service_bench: DDS service latency, throughput, replan reaction"};
+  app.add_option("--domain", domain.domain, "DDS domain id");
+  app.add_option("--dds-config", domain.config_file, "Cyclone DDS XML");
+  app.add_option("--workers", workers, "server solver processes");
+  app.add_option("--k20", n20, "requests at K=20");
+  app.add_option("--k1000", n1000, "requests at K=1000");
+  app.add_option("--replans", replans, "replans measured");
+  app.add_option("--seconds", seconds, "per throughput point");
+  app.add_option("--server", server, "tlqr_server binary");
+  app.add_flag("--pong", pong)->group("");
+  CLI11_PARSE(app, argc, argv);
+  if (pong) return RunPong(domain);
+  try {
+    std::vector<std::string> dds_args{"--domain", std::to_string(domain.domain)};
+    if (!domain.config_file.empty()) dds_args.insert(dds_args.end(), {"--dds-config", domain.config_file});
+    std::vector<std::string> sargs{server, "--workers", std::to_string(workers), "--replan-cooldown-ms", "0",
+                                   "--log-level", "warn"};
+    sargs.insert(sargs.end(), dds_args.begin(), dds_args.end());
+    testing::Process srv(sargs, "/tmp/service_bench_server.log");
+    std::vector<std::string> pargs{"/proc/self/exe", "--pong"};
+    pargs.insert(pargs.end(), dds_args.begin(), dds_args.end());
+    testing::Process pong_proc(pargs, "/tmp/service_bench_pong.log");
+    dds::Participant p(domain);
+    client::Client c(p);
+    if (!c.WaitForServer(std::chrono::seconds(20))) throw std::runtime_error("server not found");
+    RawRoundTrip raw(p);
+    std::printf("service_bench: %d solver workers, %u cores, dds config %s\n\n", workers,
+                std::thread::hardware_concurrency(), p.config_source().c_str());
+    std::printf("| %-22s | %5s | %8s | %8s | %8s | %8s | %8s | %8s | %-24s |\n", "plan latency (ms)", "n",
+                "e2e p50", "e2e p99", "solve", "ovh p50", "ovh p99", "raw rtt", "target (ovh = e2e-solve)");
+    std::printf("|%s|\n", std::string(128, '-').c_str());
+    for (auto [K, n, target] : {std::tuple{20, n20, "ovh <= 0.3 ms"}, std::tuple{1000, n1000, "ovh <= 1 ms"}}) {
+      const Latency l = MeasurePlans(c, Car(K), n);
+      const auto rtt = raw.Measure(Car(K), l.last, n);
+      Row(("K=" + std::to_string(K)).c_str(), l.e2e, l.solve, l.overhead, rtt, target);
+    }
+    const Reaction re = MeasureReplans(c, replans);
+    std::vector<double> over(re.reaction.size());
+    for (size_t i = 0; i < over.size(); ++i) over[i] = re.reaction[i] - re.solve[i];
+    const Latency small = MeasurePlans(c, Car(20), 1);
+    Row("replan reaction K=20", re.reaction, re.solve, over, raw.Measure(Car(20), small.last, replans),
+        "<= solve + 0.5 ms");
+    std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 |\n|---------|----------------|---------------|\n");
+    double base = 0;
+    for (int clients : {1, 2, 8}) {
+      const double tp = Throughput(p, clients, seconds);
+      if (clients == 1) base = tp;
+      std::printf("| %7d | %14.1f | %13.2f |\n", clients, tp, tp / base);
+    }
+    std::printf("\ntarget: speed-up with 2 clients >= 1.8\n");
+    srv.Signal(SIGTERM);
+    srv.Wait(std::chrono::seconds(30));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "service_bench: %s\n", e.what());
+    return 1;
+  }
+}
