@@ -21,6 +21,8 @@ test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox procps iproute2
   nftables   # tests/netns: packet loss on the namespace hosts
+  clang libclang-rt-14-dev   # tests/fuzz: libFuzzer and the sanitizers
+  openssl                    # tools/security/make-pki.sh: CAs, identities, signed documents
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh

@@ -1,0 +1,65 @@
+# Reliability and security (issue 7): the fuzz target, hostile input over DDS, overload,
+# faults and DDS Security. Every test that starts a server stops it by pid (trap), uses its
+# own DDS domain id (170..199 are kept for these tests) and the shared loopback config or a
+# namespace config it writes. Long ones carry the labels "reliability;slow".
+add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_BINARY_DIR}/tests/fuzz)
+if(TLQR_FUZZ_BUILD)
+  return()  # the clang configuration builds only the fuzz target
+endif()
+
+# What the DDS tests share: child processes by pid, the reference request, a plan spy.
+add_library(tlqr_reliability_support STATIC support/process.cpp support/harness.cpp)
+target_include_directories(tlqr_reliability_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tlqr_reliability_support PUBLIC tlqr_client_lib tlqr_dds tlqr_core
+                      PRIVATE tlqr_warnings)
+
+set(rel_config ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml)
+set(rel_logs ${CMAKE_CURRENT_BINARY_DIR}/logs)
+file(MAKE_DIRECTORY ${rel_logs})
+
+# Hostile input over DDS: one ctest test (one server for the whole suite).
+add_executable(hostile_test hostile_test.cpp)
+target_link_libraries(hostile_test PRIVATE tlqr_reliability_support GTest::gtest tlqr_warnings)
+add_test(NAME reliability.hostile_input COMMAND hostile_test)
+set_tests_properties(reliability.hostile_input PROPERTIES
+  LABELS reliability TIMEOUT 300
+  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_DOMAIN=171;TLQR_LOG_DIR=${rel_logs}")
+
+# The load generator (bench/load_gen.cpp; built here with the reliability support library).
+add_executable(load_gen ${PROJECT_SOURCE_DIR}/bench/load_gen.cpp)
+target_link_libraries(load_gen PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+
+# DDS Security: PKI made at test time (tools/security/make-pki.sh), a secured server, probes.
+add_executable(rel_probe probe.cpp)
+target_link_libraries(rel_probe PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+add_test(NAME reliability.security
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh
+          --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
+          --probe $<TARGET_FILE:rel_probe> --load-gen $<TARGET_FILE:load_gen>
+          --make-pki ${PROJECT_SOURCE_DIR}/tools/security/make-pki.sh
+          --plain-config ${rel_config} --domain 172 --log-dir ${rel_logs}/security)
+set_tests_properties(reliability.security PROPERTIES LABELS "reliability;security" TIMEOUT 300)
+
+# Faults on loopback: server SIGKILL + restart while clients wait; a worker killed mid-solve.
+add_test(NAME reliability.faults_process
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_process_test.sh
+          --server $<TARGET_FILE:tlqr_server> --probe $<TARGET_FILE:rel_probe>
+          --config ${rel_config} --domain 175 --log-dir ${rel_logs}/faults_process)
+set_tests_properties(reliability.faults_process PROPERTIES LABELS "reliability;slow" TIMEOUT 300)
+
+# Faults on namespace hosts (root; skipped without): cable pulled and plugged, 20 % loss.
+add_test(NAME reliability.faults_netns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_netns_test.sh
+          --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
+          --probe $<TARGET_FILE:rel_probe> --log-dir ${rel_logs}/faults_netns)
+set_tests_properties(reliability.faults_netns PROPERTIES
+  LABELS "reliability;slow;netns" TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# Overload: capacity, a soak well above it, normal service afterwards.
+set(TLQR_SOAK_S 150 CACHE STRING "reliability.load_soak: soak duration in seconds")
+add_test(NAME reliability.load_soak
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
+          --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
+          --config ${rel_config} --domain 173 --log-dir ${rel_logs}/load)
+set_tests_properties(reliability.load_soak PROPERTIES
+  LABELS "reliability;slow" TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "TLQR_SOAK_S=${TLQR_SOAK_S}")

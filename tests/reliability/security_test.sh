@@ -1,0 +1,175 @@
+#!/usr/bin/env bash
+# DDS Security (issue 7): a PKI made now into a temp dir (tools/security/make-pki.sh), a
+# tlqr_server with the secured profile, then:
+#   - secured clients get correct plans (tlqr_client and the client library);
+#   - an intruder (identity from another CA) and a plain participant (no security) read no
+#     plan while plans are being sent, match no server writer, and get no request answered;
+#   - a client whose permissions do not allow writing requests is refused (locally, before
+#     anything is sent), and no client may create a plan writer;
+#   - the server counted only the secured clients' requests;
+#   - what security costs: closed-loop round trips, plain server vs secured server.
+# The server is stopped by pid in the trap, whatever happens.
+set -euo pipefail
+
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --server) server=$2 ;; --client) client=$2 ;; --probe) probe=$2 ;; --load-gen) load_gen=$2 ;;
+    --make-pki) make_pki=$2 ;; --plain-config) plain_config=$2 ;; --domain) domain=$2 ;;
+    --log-dir) log_dir=$2 ;; --bench-s) bench_s=$2 ;;
+    *) echo "security_test: unknown argument $1" >&2; exit 2 ;;
+  esac
+  shift 2
+done
+bench_s=${bench_s:-8}
+mkdir -p "$log_dir"
+tmp=$(mktemp -d /tmp/tlqr-sec.XXXXXX)
+pids=()
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do
+    kill -TERM "$p" 2>/dev/null || true
+  done
+  for p in "${pids[@]}"; do
+    for _ in $(seq 1 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null || true
+    wait "$p" 2>/dev/null || true
+  done
+  rm -rf "$tmp"  # private keys never outlive the test
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
+
+failures=0
+check() {  # check DESCRIPTION COMMAND...
+  local what=$1; shift
+  if "$@"; then echo "ok   - $what"; else echo "FAIL - $what"; failures=$((failures + 1)); fi
+}
+field() {
+  python3 -c 'import json,sys
+try: print(json.loads(sys.argv[1]).get(sys.argv[2], ""))
+except ValueError: print("")' "$1" "$2"
+}
+lastjson() { grep '^{' "$1" | tail -n 1 || true; }
+
+bash "$make_pki" "$tmp/pki" >"$log_dir/make-pki.log"
+pki=$tmp/pki
+req=$tmp/request.json
+cat >"$req" <<'EOF'
+{"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0], "horizon": 20, "dt": 0.7,
+ "obstacles": [{"center": [-1.0, 0.75], "radius": 0.1}], "deadline_ms": 5000}
+EOF
+
+start_server() {  # start_server CONFIG DOMAIN LOG -> server_pid
+  "$server" --domain "$2" --dds-config "$1" --workers 1 --log-level info >"$3" 2>&1 &
+  server_pid=$!
+  pids+=("$server_pid")
+}
+stop_server() {  # stop_server PID: SIGTERM (drain), wait
+  kill -TERM "$1" 2>/dev/null || true
+  for _ in $(seq 1 100); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$1" 2>/dev/null && kill -KILL "$1"
+  wait "$1" 2>/dev/null || true
+}
+
+start_server "$pki/cyclonedds-server.xml" "$domain" "$log_dir/server.log"
+secure_pid=$server_pid
+
+# 1. A secured client gets a correct plan, twice (tlqr_client; the client library).
+rc=0
+"$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --timeout-ms 20000 \
+  -o "$tmp/plan-a.json" 2>"$log_dir/client-a.err" || rc=$?
+check "secured tlqr_client gets a plan (exit 0)" test "$rc" -eq 0
+check "its plan has status ok" grep -q '"status": "ok"' "$tmp/plan-a.json"
+"$probe" request --dds-config "$pki/cyclonedds-client-b.xml" --domain "$domain" --client-id client-b \
+  --timeout-ms 20000 >"$tmp/b.json" 2>"$log_dir/client-b.err" || true
+b=$(lastjson "$tmp/b.json")
+check "secured client library gets a correct ok plan" test "$(field "$b" status)/$(field "$b" correct)" = "ok/True"
+legit_requests=2
+
+# 2. While a secured client keeps asking, the intruder and a plain participant listen.
+"$probe" listen --seconds 8 --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" \
+  >"$tmp/intruder-listen.json" 2>"$log_dir/intruder-listen.err" &
+intruder_listen=$!
+"$probe" listen --seconds 8 --dds-config "$plain_config" --domain "$domain" \
+  >"$tmp/plain-listen.json" 2>"$log_dir/plain-listen.err" &
+plain_listen=$!
+"$probe" listen --seconds 8 --dds-config "$pki/cyclonedds-readonly.xml" --domain "$domain" \
+  >"$tmp/readonly-listen.json" 2>"$log_dir/readonly-listen.err" &
+readonly_listen=$!
+pids+=("$intruder_listen" "$plain_listen" "$readonly_listen")
+sleep 2
+for i in 1 2 3; do
+  "$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --timeout-ms 20000 \
+    -o /dev/null 2>>"$log_dir/client-a.err" && legit_requests=$((legit_requests + 1))
+done
+wait "$intruder_listen" "$plain_listen" "$readonly_listen" || true
+il=$(lastjson "$tmp/intruder-listen.json")
+pl=$(lastjson "$tmp/plain-listen.json")
+rl=$(lastjson "$tmp/readonly-listen.json")
+check "intruder (foreign CA) read no plan" test "$(field "$il" plans)" = 0
+check "intruder matched no plan writer" test "$(field "$il" matched_writers)" = 0
+check "plain participant read no plan" test "$(field "$pl" plans)" = 0
+check "plain participant matched no plan writer" test "$(field "$pl" matched_writers)" = 0
+check "read-only client may read plans (it is allowed to)" test "$(field "$rl" plans)" -ge 1
+
+# 3. Requests from outside the deployment are not answered.
+"$probe" request --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" --client-id intruder \
+  --timeout-ms 6000 >"$tmp/intruder-req.json" 2>"$log_dir/intruder-req.err" || true
+"$probe" request --dds-config "$plain_config" --domain "$domain" --client-id plain \
+  --timeout-ms 6000 >"$tmp/plain-req.json" 2>"$log_dir/plain-req.err" || true
+check "intruder's request unanswered (timeout)" test "$(field "$(lastjson "$tmp/intruder-req.json")" status)" = timeout
+check "plain participant's request unanswered (timeout)" test "$(field "$(lastjson "$tmp/plain-req.json")" status)" = timeout
+"$probe" writer --seconds 3 --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" --client-id intruder \
+  >"$tmp/intruder-writer.json" 2>/dev/null || true
+iw=$(lastjson "$tmp/intruder-writer.json")
+check "intruder's raw request writer matched no reader and got no reply" \
+  test "$(field "$iw" matched_readers)/$(field "$iw" replies)" = "False/0"
+
+# 4. Permissions: the read-only client may not write requests; no client may write plans.
+rc=0
+"$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-readonly.xml" --timeout-ms 5000 \
+  -o /dev/null 2>"$log_dir/readonly-client.err" || rc=$?
+check "read-only tlqr_client is refused (exit $rc, not 0)" test "$rc" -ne 0
+check "... with 'Not Allowed By Security'" grep -q "Not Allowed By Security" "$log_dir/readonly-client.err"
+"$probe" writer --seconds 1 --dds-config "$pki/cyclonedds-readonly.xml" --domain "$domain" \
+  >"$tmp/ro-writer.json" 2>/dev/null || true
+check "read-only participant cannot create a request writer" \
+  test "$(field "$(lastjson "$tmp/ro-writer.json")" created)" = False
+"$probe" plan-writer --dds-config "$pki/cyclonedds-client-a.xml" --domain "$domain" \
+  >"$tmp/a-planwriter.json" 2>/dev/null || true
+check "a client cannot create a plan writer" test "$(field "$(lastjson "$tmp/a-planwriter.json")" created)" = False
+
+# 5. The server saw exactly the secured clients' requests.
+stop_server "$secure_pid"
+served=$(sed -n 's/.*stopped: \([0-9]*\) requests.*/\1/p' "$log_dir/server.log" | tail -n 1)
+check "server received only the $legit_requests secured requests (got ${served:-none})" \
+  test "${served:-x}" = "$legit_requests"
+
+# 6. What security costs: closed-loop round trips (1 client), plain vs secured server.
+start_server "$plain_config" "$((domain + 1))" "$log_dir/bench-plain-server.log"
+plain_pid=$server_pid
+"$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
+  --dds-config "$plain_config" --json "$log_dir/bench-plain.json" >/dev/null 2>"$log_dir/bench-plain.err" || true
+stop_server "$plain_pid"
+start_server "$pki/cyclonedds-server.xml" "$((domain + 1))" "$log_dir/bench-secure-server.log"
+sec_pid=$server_pid
+"$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
+  --dds-config "$pki/cyclonedds-client-a.xml" --json "$log_dir/bench-secure.json" >/dev/null \
+  2>"$log_dir/bench-secure.err" || true
+stop_server "$sec_pid"
+python3 - "$log_dir/bench-plain.json" "$log_dir/bench-secure.json" "$log_dir/security-cost.json" <<'EOF' || failures=$((failures + 1))
+import json, sys
+p, s = (json.load(open(f)) for f in sys.argv[1:3])
+cost = {"plain_p50_ms": p["ok_latency_ms"]["p50"], "secure_p50_ms": s["ok_latency_ms"]["p50"],
+        "plain_p99_ms": p["ok_latency_ms"]["p99"], "secure_p99_ms": s["ok_latency_ms"]["p99"],
+        "plain_ok": p["ok"], "secure_ok": s["ok"], "plain_lost": p["lost"], "secure_lost": s["lost"]}
+cost["added_p50_ms"] = round(cost["secure_p50_ms"] - cost["plain_p50_ms"], 2)
+json.dump(cost, open(sys.argv[3], "w"))
+print("security cost:", json.dumps(cost))
+assert p["ok"] >= 3 and s["ok"] >= 3, "too few round trips measured"
+assert p["lost"] == 0 and s["lost"] == 0, "lost replies"
+EOF
+
+echo "security_test: $failures failure(s)"
+[ "$failures" -eq 0 ]
