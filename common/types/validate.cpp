@@ -157,6 +157,15 @@ void CheckScalars(Checker& c, const Request& r) {
   list.clear();
   if (r.replan_metric && !OneOf(*r.replan_metric, kReplanMetricNames, &list))
     c.Fail("replan_metric", "unknown metric '" + *r.replan_metric + "'", "use one of " + list);
+  if (r.replan_metric == "mahalanobis") {
+    if (!r.noise_eps)
+      c.Fail("replan_metric", "mahalanobis needs the predicted covariance",
+             "give noise_eps too, or use replan_metric \"euclidean\"");
+    if (r.replan_threshold && *r.replan_threshold >= 1)
+      c.Fail("replan_threshold", "is a probability level with replan_metric mahalanobis, got " +
+                                     Checker::Str(*r.replan_threshold),
+             "give a level in (0, 1), e.g. 0.99");
+  }
 }
 
 void CheckObstacles(Checker& c, const Request& r, const ModelShape& m) {

@@ -60,6 +60,8 @@ const Rule kRules[] = {
     {"NegativeMargin", [](Request& r) { r.obstacle_margin = -0.1; }, "obstacle_margin", "non-negative"},
     {"ReplanThresholdZero", [](Request& r) { r.replan_threshold = 0.0; }, "replan_threshold", "positive"},
     {"UnknownReplanMetric", [](Request& r) { r.replan_metric = "manhattan"; }, "replan_metric", "euclidean, mahalanobis"},
+    {"MahalanobisWithoutNoiseEps", [](Request& r) { r.replan_metric = "mahalanobis"; }, "replan_metric", "give noise_eps"},
+    {"MahalanobisLevelNotBelowOne", [](Request& r) { r.replan_metric = "mahalanobis"; r.noise_eps = 0.05; r.replan_threshold = 1.5; }, "replan_threshold", "level in (0, 1)"},
     {"DeadlineNegative", [](Request& r) { r.deadline_ms = -5.0; }, "deadline_ms", "positive number"},
     {"UnknownSolver", [](Request& r) { r.solver = "snopt"; }, "solver", "auto, ipopt, riccati"},
     {"UnknownInitialGuess", [](Request& r) { r.initial_guess = "magic"; }, "initial_guess", "auto, zero, interpolate, random"},
