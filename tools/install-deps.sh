@@ -12,12 +12,13 @@
 set -euo pipefail
 
 build_packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config
   coinor-libipopt-dev liblapack-dev libblas-dev libeigen3-dev   # ipopt.pc links -llapack -lblas
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
 )
 test_packages=(
+  git   # not needed to compile: kept out of the image's build stage
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox procps iproute2
   nftables   # tests/netns: packet loss on the namespace hosts
