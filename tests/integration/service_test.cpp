@@ -282,5 +282,38 @@ TEST_F(Service, KilledWorkerIsReplacedAndItsRequestAnswered) {
   EXPECT_EQ(after.plan.status, Status::kOk) << after.plan.message;
 }
 
+TEST_F(Service, MonitorIgnoresOlderRevisionsAndHoldsOffDuringCoolDown) {
+  StartServer(191, {"--workers", "1", "--replan-cooldown-ms", "3000"});
+  client::Client& c = NewClient();
+  Request req = Paper();
+  req.replan_threshold = 0.3;
+  const auto first = c.RequestPlan(req);
+  ASSERT_EQ(first.plan.status, Status::kOk) << first.plan.message;
+  EXPECT_DOUBLE_EQ(first.replan_threshold, 0.3);
+  const std::string& pid = first.plan.plan_id;
+  Eigen::VectorXd x = first.plan.nominal.states.col(2);
+  x(1) += 0.5;
+  c.Report({"", pid, 0, 2, x, 0.1});  // below the threshold: nothing
+  c.Report({"", pid, 0, 2, x, 0.5});  // above: revision 1 from step 2
+  const auto rev1 = c.WaitReplan(pid, 0, 2, Clock::now() + 30s);
+  ASSERT_TRUE(rev1) << "no replan";
+  EXPECT_EQ(rev1->plan.revision, 1);
+  EXPECT_EQ(rev1->plan.start_step, 2);
+  EXPECT_EQ(rev1->plan.horizon, 18);
+  EXPECT_EQ(rev1->plan.replan_reason, "tracking_error");
+  EXPECT_DOUBLE_EQ(rev1->plan.trigger_error, 0.5);
+  EXPECT_LT((rev1->plan.nominal.states.col(0) - x).norm(), 1e-9) << "starts at the reported state";
+  c.TakeEvents();
+  c.Report({"", pid, 0, 3, x, 0.9});  // about the old revision: ignored
+  c.Report({"", pid, 1, 3, x, 0.9});  // current revision, but in the cool-down: skipped
+  ASSERT_FALSE(c.WaitReplan(pid, 1, 3, Clock::now() + 10s)) << "no replan during the cool-down";
+  bool skipped = false;
+  for (const auto& e : c.TakeEvents()) {
+    EXPECT_NE(e.from_revision, 0) << "a report about revision 0 was acted on";
+    skipped |= e.kind == dds::ReplanEventKind::kSkipped && e.reason == "cool-down" && e.step == 3;
+  }
+  EXPECT_TRUE(skipped);
+}
+
 }  // namespace
 }  // namespace tlqr::testing
