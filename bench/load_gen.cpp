@@ -9,6 +9,7 @@
 // --rate R: each client sends R requests per second without waiting (open loop: the offered
 // load does not slow down when the server does); --rate 0: each client sends its next
 // request when the previous one is answered (closed loop: round-trip latency).
+// "discovery_ms": how long until every client matched the server's endpoints.
 // Exit 0 when nothing was lost and at least --min-ok plans were ok; 1 otherwise.
 #include <CLI/CLI.hpp>
 
@@ -216,12 +217,14 @@ int main(int argc, char** argv) {
       clients.push_back(std::make_unique<client::Client>(
           participant, client::ClientOptions{"load-" + std::to_string(getpid()) + "-" + std::to_string(i)}));
     }
+    const auto discovery_start = Clock::now();
     for (auto& c : clients) {
       if (!c->WaitForServer(milliseconds(20000))) {
         std::fprintf(stderr, "load_gen: no server in domain %d\n", domain.domain);
         return 1;
       }
     }
+    const double discovery_ms = tlqr::reliability::MsSince(discovery_start);
     Totals totals;
     RssSampler rss(o.server_pid);
     const auto t0 = Clock::now();
@@ -235,7 +238,8 @@ int main(int argc, char** argv) {
     }
     for (auto& t : threads) t.join();
     rss.Stop();
-    const std::string report = Report(o, totals, rss, tlqr::reliability::MsSince(t0) / 1000.0);
+    std::string report = Report(o, totals, rss, tlqr::reliability::MsSince(t0) / 1000.0);
+    report.insert(report.size() - 1, ", \"discovery_ms\": " + std::to_string(discovery_ms));
     std::printf("%s\n", report.c_str());
     if (!o.json_path.empty()) std::ofstream(o.json_path) << report << "\n";
     const long ok = totals.statuses.count("ok") ? totals.statuses.at("ok") : 0;

@@ -60,6 +60,7 @@ set(TLQR_SOAK_S 150 CACHE STRING "reliability.load_soak: soak duration in second
 add_test(NAME reliability.load_soak
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
           --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
-          --config ${rel_config} --domain 173 --log-dir ${rel_logs}/load)
+          --config ${rel_config} --domain 173 --log-dir ${rel_logs}/load
+          --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.load_soak PROPERTIES
   LABELS "reliability;slow" TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "TLQR_SOAK_S=${TLQR_SOAK_S}")

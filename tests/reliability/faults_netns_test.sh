@@ -110,7 +110,8 @@ out = {
     "clean_p50_ms": pct(clean, 50), "clean_max_ms": max(clean) if clean else None,
     "loss_requests": len(lossy), "loss_p50_ms": pct(lossy, 50), "loss_p90_ms": pct(lossy, 90),
     "loss_max_ms": max(lossy) if lossy else None, "loss_packets_dropped": dropped,
-    "run_keys": sorted(trace.keys())[:12] if isinstance(trace, dict) else None,
+    "run_steps": len(trace["steps"]), "run_status": trace["status"],
+    "run_replans": len(trace["revisions"]) - 1,
 }
 json.dump(out, open(os.path.join(d, "faults_netns.json"), "w"))
 print("faults (netns):", json.dumps(out))
@@ -118,6 +119,8 @@ assert rows and not bad, f"{len(bad)} of {len(rows)} not ok: {bad[:3]}"
 assert in_cut, "no request was in flight across the cut"
 assert after_up, "nothing answered after the plug"
 assert len(lossy) >= 5, "too few requests under loss"
+# K = 20 controls: 21 states, every step executed although the link was down for 5 of its 10 s.
+assert trace["status"] == "ok" and len(trace["steps"]) == 21, "the run did not track its plan to the end"
 EOF
 netns_stop "$server_pid" TERM
 echo "faults_netns_test: $failures failure(s)"

@@ -7,13 +7,15 @@
 #             growth between the first and the second half of the soak);
 #   after:    closed-loop clients again: every answer ok, latency back to normal.
 # The server is stopped by pid in the trap. Writes load.json into the log dir.
-#   load_test.sh --server BIN --load-gen BIN --config XML --domain N --log-dir DIR
+#   load_test.sh --server BIN --load-gen BIN --config XML --domain N --log-dir DIR --request REQ
+# REQ: tests/reliability/load-request.json (K = 40, 4 starts: ~50 ms a solve, so that 2
+# workers saturate at a rate the load generator can exceed on this 2-core machine).
 # Env: TLQR_SOAK_S (default 150), TLQR_CAP_S (10), TLQR_OVERLOAD (3).
 set -euo pipefail
 while [ $# -gt 0 ]; do
   case "$1" in
     --server) server=$2 ;; --load-gen) load_gen=$2 ;; --config) config=$2 ;; --domain) domain=$2 ;;
-    --log-dir) log_dir=$2 ;;
+    --log-dir) log_dir=$2 ;; --request) request=$2 ;;
     *) echo "load_test: unknown argument $1" >&2; exit 2 ;;
   esac
   shift 2
@@ -41,7 +43,7 @@ trap 'exit 143' TERM
   >"$log_dir/server.log" 2>&1 &
 server_pid=$!
 pids+=("$server_pid")
-lg() { "$load_gen" --domain "$domain" --dds-config "$config" --server-pid "$server_pid" "$@"; }
+lg() { "$load_gen" --domain "$domain" --dds-config "$config" --server-pid "$server_pid" --request "$request" "$@"; }
 
 # Capacity (closed loop).
 lg --clients 8 --rate 0 --duration-s "$cap_s" --json "$log_dir/capacity.json" >/dev/null 2>"$log_dir/capacity.err"

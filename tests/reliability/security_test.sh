@@ -20,7 +20,7 @@ while [ $# -gt 0 ]; do
   esac
   shift 2
 done
-bench_s=${bench_s:-8}
+bench_s=${bench_s:-2}
 mkdir -p "$log_dir"
 tmp=$(mktemp -d /tmp/tlqr-sec.XXXXXX)
 pids=()
@@ -88,13 +88,13 @@ check "secured client library gets a correct ok plan" test "$(field "$b" status)
 legit_requests=2
 
 # 2. While a secured client keeps asking, the intruder and a plain participant listen.
-"$probe" listen --seconds 8 --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" \
+"$probe" listen --seconds 6 --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" \
   >"$tmp/intruder-listen.json" 2>"$log_dir/intruder-listen.err" &
 intruder_listen=$!
-"$probe" listen --seconds 8 --dds-config "$plain_config" --domain "$domain" \
+"$probe" listen --seconds 6 --dds-config "$plain_config" --domain "$domain" \
   >"$tmp/plain-listen.json" 2>"$log_dir/plain-listen.err" &
 plain_listen=$!
-"$probe" listen --seconds 8 --dds-config "$pki/cyclonedds-readonly.xml" --domain "$domain" \
+"$probe" listen --seconds 6 --dds-config "$pki/cyclonedds-readonly.xml" --domain "$domain" \
   >"$tmp/readonly-listen.json" 2>"$log_dir/readonly-listen.err" &
 readonly_listen=$!
 pids+=("$intruder_listen" "$plain_listen" "$readonly_listen")
@@ -115,9 +115,13 @@ check "read-only client may read plans (it is allowed to)" test "$(field "$rl" p
 
 # 3. Requests from outside the deployment are not answered.
 "$probe" request --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" --client-id intruder \
-  --timeout-ms 6000 >"$tmp/intruder-req.json" 2>"$log_dir/intruder-req.err" || true
+  --timeout-ms 6000 >"$tmp/intruder-req.json" 2>"$log_dir/intruder-req.err" &
+p1=$!
 "$probe" request --dds-config "$plain_config" --domain "$domain" --client-id plain \
-  --timeout-ms 6000 >"$tmp/plain-req.json" 2>"$log_dir/plain-req.err" || true
+  --timeout-ms 6000 >"$tmp/plain-req.json" 2>"$log_dir/plain-req.err" &
+p2=$!
+pids+=("$p1" "$p2")
+wait "$p1" "$p2" || true
 check "intruder's request unanswered (timeout)" test "$(field "$(lastjson "$tmp/intruder-req.json")" status)" = timeout
 check "plain participant's request unanswered (timeout)" test "$(field "$(lastjson "$tmp/plain-req.json")" status)" = timeout
 "$probe" writer --seconds 3 --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" --client-id intruder \
@@ -146,29 +150,42 @@ served=$(sed -n 's/.*stopped: \([0-9]*\) requests.*/\1/p' "$log_dir/server.log" 
 check "server received only the $legit_requests secured requests (got ${served:-none})" \
   test "${served:-x}" = "$legit_requests"
 
-# 6. What security costs: closed-loop round trips (1 client), plain vs secured server.
+# 6. What security costs: closed-loop round trips (1 client), plain vs secured server, in
+# alternating rounds so that the machine's load hits both alike; and the time a new client
+# needs to find the server (discovery, plus the authentication handshake when secured).
 start_server "$plain_config" "$((domain + 1))" "$log_dir/bench-plain-server.log"
-plain_pid=$server_pid
-"$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
-  --dds-config "$plain_config" --json "$log_dir/bench-plain.json" >/dev/null 2>"$log_dir/bench-plain.err" || true
-stop_server "$plain_pid"
-start_server "$pki/cyclonedds-server.xml" "$((domain + 1))" "$log_dir/bench-secure-server.log"
-sec_pid=$server_pid
-"$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
-  --dds-config "$pki/cyclonedds-client-a.xml" --json "$log_dir/bench-secure.json" >/dev/null \
-  2>"$log_dir/bench-secure.err" || true
-stop_server "$sec_pid"
-python3 - "$log_dir/bench-plain.json" "$log_dir/bench-secure.json" "$log_dir/security-cost.json" <<'EOF' || failures=$((failures + 1))
-import json, sys
-p, s = (json.load(open(f)) for f in sys.argv[1:3])
-cost = {"plain_p50_ms": p["ok_latency_ms"]["p50"], "secure_p50_ms": s["ok_latency_ms"]["p50"],
-        "plain_p99_ms": p["ok_latency_ms"]["p99"], "secure_p99_ms": s["ok_latency_ms"]["p99"],
-        "plain_ok": p["ok"], "secure_ok": s["ok"], "plain_lost": p["lost"], "secure_lost": s["lost"]}
+start_server "$pki/cyclonedds-server.xml" "$((domain + 2))" "$log_dir/bench-secure-server.log"
+rm -f "$log_dir"/bench-*.json
+for round in 1 2 3 4; do
+  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
+    --dds-config "$plain_config" --json "$log_dir/bench-plain-$round.json" >/dev/null 2>>"$log_dir/bench.err" || true
+  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 2))" \
+    --dds-config "$pki/cyclonedds-client-a.xml" --json "$log_dir/bench-secure-$round.json" >/dev/null \
+    2>>"$log_dir/bench.err" || true
+done
+python3 - "$log_dir" <<'EOF' || failures=$((failures + 1))
+import glob, json, os, statistics, sys
+d = sys.argv[1]
+def load(kind):
+    return [json.load(open(f)) for f in sorted(glob.glob(os.path.join(d, f"bench-{kind}-*.json")))]
+p, s = load("plain"), load("secure")
+med = lambda rs, f: round(statistics.median(f(r) for r in rs), 2)
+cost = {"rounds": len(p),
+        "plain_p50_ms": med(p, lambda r: r["ok_latency_ms"]["p50"]),
+        "secure_p50_ms": med(s, lambda r: r["ok_latency_ms"]["p50"]),
+        "plain_p99_ms": med(p, lambda r: r["ok_latency_ms"]["p99"]),
+        "secure_p99_ms": med(s, lambda r: r["ok_latency_ms"]["p99"]),
+        "plain_discovery_ms": med(p, lambda r: r["discovery_ms"]),
+        "secure_discovery_ms": med(s, lambda r: r["discovery_ms"]),
+        "plain_ok": sum(r["ok"] for r in p), "secure_ok": sum(r["ok"] for r in s),
+        "lost": sum(r["lost"] for r in p + s)}
 cost["added_p50_ms"] = round(cost["secure_p50_ms"] - cost["plain_p50_ms"], 2)
-json.dump(cost, open(sys.argv[3], "w"))
+cost["added_discovery_ms"] = round(cost["secure_discovery_ms"] - cost["plain_discovery_ms"], 1)
+json.dump(cost, open(os.path.join(d, "security-cost.json"), "w"))
 print("security cost:", json.dumps(cost))
-assert p["ok"] >= 3 and s["ok"] >= 3, "too few round trips measured"
-assert p["lost"] == 0 and s["lost"] == 0, "lost replies"
+assert len(p) == 4 and len(s) == 4, "a bench round did not run"
+assert cost["plain_ok"] >= 10 and cost["secure_ok"] >= 10, "too few round trips measured"
+assert cost["lost"] == 0, "lost replies"
 EOF
 
 echo "security_test: $failures failure(s)"
