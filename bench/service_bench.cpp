@@ -41,6 +41,7 @@ Request Car(int K) {
   r.goal = {-0.5, 1.0, 0};
   r.horizon = K;
   r.dt = 14.0 / K;
+  r.deadline_ms = 120000;  // a loaded machine must not turn the K=1000 solves into timeouts
   return r;
 }
 

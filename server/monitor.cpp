@@ -79,12 +79,16 @@ struct ReplanMonitor::Impl {
     while (!stop.triggered()) {
       waitset.WaitForever();
       try {
+        // Reports first, then plans: every plan delivered before a report is known when
+        // that report is handled (a client reports only on plans it has received).
+        std::vector<dds::TrackingReport> batch;
+        reports.Take([&batch](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
+          batch.push_back(dds::ToTrackingReport(s));
+        });
         plans.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
           OnPlan(dds::ToPlanMessage(s));
         });
-        reports.Take([this](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
-          OnReport(dds::ToTrackingReport(s));
-        });
+        for (const auto& r : batch) OnReport(r);
       } catch (const std::exception& e) {
         spdlog::warn("monitor: dropped a malformed sample: {}", e.what());
       }

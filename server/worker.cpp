@@ -42,6 +42,9 @@ int RunWorker(int fd, const PlannerConfig& config) {
   sigemptyset(&none);
   pthread_sigmask(SIG_SETMASK, &none, nullptr);
   if (getppid() == 1) return 1;
+  // A worker restarted after the front joined DDS inherits its sockets: drop everything but
+  // stdio and our socket.
+  if (fd == kWorkerFd) close_range(kWorkerFd + 1, ~0u, 0);
   Planner planner(config);
   std::string frame;
   for (;;) {

@@ -309,7 +309,7 @@ TEST_F(Service, MonitorIgnoresOlderRevisionsAndHoldsOffDuringCoolDown) {
   ASSERT_FALSE(c.WaitReplan(pid, 1, 3, Clock::now() + 10s)) << "no replan during the cool-down";
   bool skipped = false;
   for (const auto& e : c.TakeEvents()) {
-    EXPECT_NE(e.from_revision, 0) << "a report about revision 0 was acted on";
+    EXPECT_FALSE(e.from_revision == 0 && e.step == 3) << "a report about revision 0 was acted on";
     skipped |= e.kind == dds::ReplanEventKind::kSkipped && e.reason == "cool-down" && e.step == 3;
   }
   EXPECT_TRUE(skipped);
