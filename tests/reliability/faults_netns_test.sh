@@ -35,8 +35,8 @@ netns_add_host srv 10
 netns_add_host cli 21
 cfg="$log_dir/cyclonedds-netns.xml"
 netns_cyclone_config "$cfg" "tlqr-rel-$$"
-# Discovery tuning (see the header).
-sed -i 's|<ParticipantIndex>|<SPDPInterval>1s</SPDPInterval><LeaseDuration>4s</LeaseDuration>\n      <ParticipantIndex>|' "$cfg"
+# Discovery tuning (see the header); TLQR_DDS_DEFAULTS=1 keeps Cyclone's defaults (to compare).
+[ "${TLQR_DDS_DEFAULTS:-0}" = 1 ] || sed -i 's|<ParticipantIndex>|<SPDPInterval>1s</SPDPInterval><LeaseDuration>4s</LeaseDuration>\n      <ParticipantIndex>|' "$cfg"
 unset CYCLONEDDS_URI
 now_ms() { date +%s%3N; }
 failures=0

@@ -477,35 +477,37 @@ TEST(Hostile, SpoofedReportWithTheRightPlanIdReachesOnlyTheVictim) {
   // anyone can write a report under another client's id; the monitor cannot tell. What must
   // hold even then: the attacker gets nothing, the victim's plans stay correct.
   const dds::Participant& p = *service->participant;
+  client::Client victim(p, client::ClientOptions{"victim"});
+  ASSERT_TRUE(victim.WaitForServer(milliseconds(10000)));
+  const Request req = PaperRequest();
+  const dds::PlanMessage plan = victim.RequestPlan(req);
+  ASSERT_EQ(CheckPlan(req, plan), "");
   dds::Topic<tlqr_idl_TrackingReport> topic(p);
   dds::Writer<tlqr_idl_TrackingReport> writer(p, topic, dds::qos::Tracking());
   ASSERT_TRUE(writer.WaitForReaders(1, milliseconds(10000)));
-  const auto latest = service->good->LatestPlan();
-  ASSERT_TRUE(latest.has_value());
-  const size_t attacker_before = service->attacker->TakeEvents().size();
-  (void)attacker_before;
+  service->attacker->TakeEvents();
   dds::TrackingReport r;
-  r.client_id = "good";
-  r.plan_id = latest->plan.plan_id;
-  r.revision = latest->plan.revision;
+  r.client_id = "victim";
+  r.plan_id = plan.plan.plan_id;
+  r.revision = 0;
   r.step = 1;
-  r.state = Eigen::Vector3d(latest->plan.nominal.states(0, 1), latest->plan.nominal.states(1, 1) - 0.2,
-                            latest->plan.nominal.states(2, 1));
-  r.error = 0.2 + latest->replan_threshold;
+  r.state = Eigen::Vector3d(plan.plan.nominal.states(0, 1), plan.plan.nominal.states(1, 1) - 0.2,
+                            plan.plan.nominal.states(2, 1));
+  r.error = 0.2 + plan.replan_threshold;
   writer.Write(dds::TrackingSample(r).get());
-  const auto next = service->good->WaitRevision(r.plan_id, r.revision, Clock::now() + milliseconds(3000));
+  const auto next = victim.WaitRevision(r.plan_id, 0, Clock::now() + milliseconds(5000));
   if (next) {
     std::printf("FINDING: a spoofed tracking report (another client's id, its plan id read off "
                 "tlqr/plan) made the monitor replan that client's plan (revision %d); only DDS "
                 "Security write access control keeps such writers out\n", next->plan.revision);
     RecordProperty("spoofed_report_replanned", 1);
-    EXPECT_EQ(next->client_id, "good");
+    EXPECT_EQ(next->client_id, "victim");
     EXPECT_EQ(next->plan.status, Status::kOk);
     EXPECT_TRUE(next->plan.nominal.states.allFinite());
   }
-  for (const auto& e : service->attacker->TakeEvents()) EXPECT_NE(e.client_id, "good") << "event leaked to the attacker";
+  for (const auto& e : service->attacker->TakeEvents()) EXPECT_NE(e.client_id, "victim") << "event leaked to the attacker";
   for (const auto& s : service->spy->seen()) {
-    if (s.plan_id == r.plan_id) EXPECT_EQ(s.client_id, "good");
+    if (s.plan_id == r.plan_id) EXPECT_EQ(s.client_id, "victim");
   }
 }
 
@@ -552,7 +554,8 @@ TEST(Hostile, EveryRequestGotExactlyOneReplyAndNoOneElsesPlan) {
   // different plans (retries of one id share one plan id).
   std::map<std::pair<std::string, std::string>, std::set<std::string>> plans_per_request;
   for (const auto& s : service->spy->seen()) {
-    EXPECT_TRUE(s.client_id == "attacker" || s.client_id == "good" || s.client_id.empty())
+    EXPECT_TRUE(s.client_id == "attacker" || s.client_id == "good" || s.client_id == "victim" ||
+                s.client_id.empty())
         << "plan for an unknown client '" << s.client_id << "'";
     if (s.revision == 0 && s.status == Status::kOk) plans_per_request[{s.client_id, s.request_id}].insert(s.plan_id);
   }
