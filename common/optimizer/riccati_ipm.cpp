@@ -79,13 +79,19 @@ void RiccatiIpm<NX, NU>::Setup(const PlanningProblem& p) {
     csoc_.assign(K_, VecX::Zero(nx_));
     dsoc_.setZero(K_ * n_obs_), gpos_x_.setZero(K_ * n_obs_), gpos_y_.setZero(K_ * n_obs_);
     tsoc_.setZero(nx_), tmpx_.setZero(nx_), tmpx2_.setZero(nx_), tmpu_.setZero(nu_);
-    hess_.setZero(nx_ + nu_, nx_ + nu_);
+    tmpz_.setZero(nx_ + nu_);
+    atl_.assign(K_, VecX::Zero(nx_));
     filter_.reserve(256);
   }
   model_ = p.model.get();
   dt_ = p.dt;
   terminal_ = p.terminal_equality;
   x0_ = p.x0, xg_ = p.xg, xlo_ = p.x_min, xhi_ = p.x_max, ulo_ = p.u_min, uhi_ = p.u_max;
+  xb_ = p.has_state_bounds();
+  if (!xb_) {  // state-bound multipliers stay 0 (the loops over them are skipped)
+    for (Iterate* it : {&cur_, &trial_, &step_, &soc_step_})
+      for (int t = 0; t <= K_; ++t) it->zxl[t].setZero(), it->zxu[t].setZero();
+  }
   Q_ = p.Q, R_ = p.R, Qf_ = p.Qf;
   ocx_.resize(n_obs_), ocy_.resize(n_obs_), or2_.resize(n_obs_);
   for (int j = 0; j < n_obs_; ++j) {
@@ -141,22 +147,26 @@ void RiccatiIpm<NX, NU>::InitDuals(const InitialGuess& guess, bool warm) {
   for (int t = 0; t < K_; ++t) cur_.lam[t] = obj_scale_ * guess.multipliers->col(t);
   auto split = [&](const auto& x, const auto& lo, const auto& hi, const auto& g, auto& zl,
                    auto& zu) {
+    // A bound within 100 pushes of the value can be active: it takes the gradient's sign.
     for (int i = 0; i < x.size(); ++i) {
-      if (std::isfinite(lo(i))) zl(i) = mu_ / (x(i) - lo(i)) + std::max(0.0, g(i));
-      if (std::isfinite(hi(i))) zu(i) = mu_ / (hi(i) - x(i)) + std::max(0.0, -g(i));
+      const double sl = x(i) - lo(i), su = hi(i) - x(i);
+      const bool near_l = sl <= 100 * kWarmBoundPush * std::max(1.0, std::abs(lo(i)));
+      const bool near_u = su <= 100 * kWarmBoundPush * std::max(1.0, std::abs(hi(i)));
+      if (std::isfinite(lo(i))) zl(i) = mu_ / sl + (near_l ? std::max(0.0, g(i)) : 0.0);
+      if (std::isfinite(hi(i))) zu(i) = mu_ / su + (near_u ? std::max(0.0, -g(i)) : 0.0);
     }
   };
   for (int t = 0; t < K_; ++t) {
     tmpu_.noalias() = R2_ * cur_.u[t];
-    tmpu_.noalias() -= kkt_.B[t].transpose() * cur_.lam[t];
+    tmpu_.noalias() -= kkt_.B(t).transpose() * cur_.lam[t];
     split(cur_.u[t], ulo_, uhi_, tmpu_, cur_.zul[t], cur_.zuu[t]);
   }
   for (int t = 1; t <= K_; ++t) {
     tmpx2_ = cur_.x[t] - xg_;
     tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     tmpx_ += cur_.lam[t - 1];
-    if (t < K_) tmpx_.noalias() -= kkt_.A[t].transpose() * cur_.lam[t];
-    split(cur_.x[t], xlo_, xhi_, tmpx_, cur_.zxl[t], cur_.zxu[t]);
+    if (t < K_) tmpx_.noalias() -= kkt_.A(t).transpose() * cur_.lam[t];
+    if (xb_) split(cur_.x[t], xlo_, xhi_, tmpx_, cur_.zxl[t], cur_.zxu[t]);
     if (t == K_ && terminal_) cur_.nu = -tmpx_;
   }
   for (int o = 0; o < cur_.v.size(); ++o) cur_.v(o) = mu_ / cur_.sig(o), cur_.yd(o) = -cur_.v(o);
@@ -188,10 +198,12 @@ void RiccatiIpm<NX, NU>::UpdateBarrier() {
 template <int NX, int NU>
 RiccatiCode RiccatiIpm<NX, NU>::MainLoop() {
   for (;;) {
+    ComputeErrors(cur_, vcur_, mu_, err_);
+    err_mu_ = mu_;
     const double err = BarrierError(0);
     if (DeadlinePassed()) return RiccatiCode::kTimeout;
     if (err <= tol_ && err_.dual / obj_scale_ <= 1 && err_.primal <= kConstrViolTol &&
-        err_.compl_ <= 1e-4)
+        err_.compl0 <= 1e-4)
       return RiccatiCode::kSolveSucceeded;
     if (iterations_ >= options_->max_iterations) return RiccatiCode::kMaxIterations;
     UpdateBarrier();

@@ -77,7 +77,7 @@ class RiccatiIpm final : public RiccatiIpmBase {
   enum class KktMode { kNewton, kLeastSquares, kRestoration };
   enum class LsResult { kAccepted, kFailed };
   struct ErrorTerms {
-    double dual = 0, primal = 0, compl_ = 0;  // max norms
+    double dual = 0, primal = 0, compl_ = 0, compl0 = 0;  // max norms (compl at mu and 0)
     double sum = 0, ysum = 0, zsum = 0;       // 1-norm of all residuals, of y, of z
     int n = 0, ny = 0, nz = 0;
   };
@@ -133,7 +133,7 @@ class RiccatiIpm final : public RiccatiIpmBase {
   const SolveOptions* options_ = nullptr;
   int K_ = -1, nx_ = 0, nu_ = 0, n_obs_ = -1;
   double dt_ = 0;
-  bool terminal_ = false;
+  bool terminal_ = false, xb_ = false;  // xb_: some state bound is finite
   VecX x0_, xg_, xlo_, xhi_;
   VecU ulo_, uhi_;
   MatXX Q_, Qf_, Q2_, Qf2_;  // Q2 = 2 s_f Q: gradient / Hessian weights of the scaled objective
@@ -144,13 +144,15 @@ class RiccatiIpm final : public RiccatiIpmBase {
   // Algorithm state and workspaces.
   Iterate cur_, trial_, step_, soc_step_;
   Values vcur_, vtrial_;
-  ErrorTerms err_;  // of cur_, from the last BarrierError()
+  ErrorTerms err_;  // of cur_ (MainLoop), complementarity at err_mu_
+  double err_mu_ = -1;
   RiccatiKkt<NX, NU> kkt_;
   std::vector<VecX> csoc_;
   Eigen::VectorXd dsoc_, gpos_x_, gpos_y_;  // SOC obstacle residual, obstacle gradients
   VecX tsoc_, tmpx_, tmpx2_;
   VecU tmpu_;
-  MatZZ hess_;
+  typename T::VecZ tmpz_;
+  std::vector<VecX> atl_;  // A_t' lam_t of the last ComputeErrors
   std::vector<std::pair<double, double>> filter_;  // (phi, theta)
   double mu_ = 0.1, tau_ = 0.99, theta_max_ = -1, theta_min_ = -1, tol_ = 1e-9;
   double delta_w_ = 0, delta_w_last_ = 0, delta_c_ = 0, resto_zeta_ = 0;

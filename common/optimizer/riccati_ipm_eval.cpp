@@ -30,7 +30,7 @@ void RiccatiIpm<NX, NU>::EvalValues(const Iterate& it, Values& v) {
     theta += tmpx_.template lpNorm<1>();
   }
   for (int t = 1; t <= K_; ++t) {
-    bar += BoxBarrier(it.x[t], xlo_, xhi_, mu_);
+    if (xb_) bar += BoxBarrier(it.x[t], xlo_, xhi_, mu_);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double dx = it.x[t](0) - ocx_[j], dy = it.x[t](1) - ocy_[j];
@@ -47,7 +47,10 @@ void RiccatiIpm<NX, NU>::EvalValues(const Iterate& it, Values& v) {
 
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::EvalDerivatives(const Iterate& it) {
-  for (int t = 0; t < K_; ++t) model_->Jacobians(dt_, it.x[t], it.u[t], kkt_.A[t], kkt_.B[t]);
+  for (int t = 0; t < K_; ++t) {
+    auto& AB = kkt_.AB[t];
+    model_->Jacobians(dt_, it.x[t], it.u[t], AB.leftCols(nx_), AB.rightCols(nu_));
+  }
   for (int t = 1; t <= K_; ++t) {
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
@@ -57,7 +60,7 @@ void RiccatiIpm<NX, NU>::EvalDerivatives(const Iterate& it) {
   }
 }
 
-// Residuals of the primal-dual equations at `it` (Jacobians of `it` in kkt_.A, kkt_.B).
+// Residuals of the primal-dual equations at `it` (Jacobians of `it` in kkt_.AB).
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, double mu,
                                        ErrorTerms& e) {
@@ -67,13 +70,14 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
     e.primal = std::max(e.primal, std::abs(r)), e.sum += std::abs(r), ++e.n;
   };
   for (int t = 0; t < K_; ++t) {
+    tmpz_.noalias() = kkt_.AB[t].transpose() * it.lam[t];  // (A'lam, B'lam)
     tmpu_.noalias() = R2_ * it.u[t];
-    tmpu_.noalias() -= kkt_.B[t].transpose() * it.lam[t];
-    tmpu_ += it.zuu[t] - it.zul[t];
+    tmpu_ += it.zuu[t] - it.zul[t] - Tail<NU>(tmpz_, nu_);
     for (int i = 0; i < nu_; ++i) dual(tmpu_(i));
+    if (t > 0) atl_[t] = Head<NX>(tmpz_, nx_);
     for (int i = 0; i < nx_; ++i) primal(v.c[t](i));
     e.compl_ = std::max(e.compl_, BoxCompl(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], mu, e.sum,
-                                           e.zsum, e.nz));
+                                           e.zsum, e.nz, e.compl0));
     e.ysum += it.lam[t].template lpNorm<1>();
     e.ny += nx_;
   }
@@ -81,7 +85,7 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
     tmpx2_ = it.x[t] - xg_;
     tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     tmpx_ += it.lam[t - 1] + it.zxu[t] - it.zxl[t];
-    if (t < K_) tmpx_.noalias() -= kkt_.A[t].transpose() * it.lam[t];
+    if (t < K_) tmpx_ -= atl_[t];
     if (t == K_ && terminal_) tmpx_ += it.nu;
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
@@ -89,14 +93,14 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
       tmpx_(1) += gpos_y_(o) * it.yd(o);
       dual(it.yd(o) + it.v(o));
       primal(v.dres(o));
-      const double r = std::abs(it.v(o) * it.sig(o) - mu);
-      e.compl_ = std::max(e.compl_, r), e.sum += r;
+      const double vs = it.v(o) * it.sig(o), r = std::abs(vs - mu);
+      e.compl_ = std::max(e.compl_, r), e.sum += r, e.compl0 = std::max(e.compl0, std::abs(vs));
       e.ysum += std::abs(it.yd(o)), e.zsum += it.v(o);
       ++e.ny, ++e.nz;
     }
     for (int i = 0; i < nx_; ++i) dual(tmpx_(i));
-    e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, e.sum,
-                                           e.zsum, e.nz));
+    if (xb_) e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, e.sum,
+                                           e.zsum, e.nz, e.compl0));
   }
   if (terminal_) {
     for (int i = 0; i < nx_; ++i) primal(v.term(i));
@@ -106,15 +110,26 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
   e.n += e.nz;
 }
 
-// Ipopt's optimality error E_mu of the current iterate (scaled by s_d, s_c); mu = 0 gives
-// the error of the problem itself.
+// Ipopt's optimality error E_mu of the current iterate (scaled by s_d, s_c) from err_;
+// mu = 0 gives the error of the problem itself.
 template <int NX, int NU>
 double RiccatiIpm<NX, NU>::BarrierError(double mu) {
-  ComputeErrors(cur_, vcur_, mu, err_);
+  if (mu != 0 && mu != err_mu_) {  // only the complementarity depends on mu
+    ErrorTerms e;
+    auto box = [&](const auto& x, const auto& lo, const auto& hi, const auto& zl, const auto& zu) {
+      e.compl_ = std::max(e.compl_, BoxCompl(x, lo, hi, zl, zu, mu, e.sum, e.zsum, e.nz, e.compl0));
+    };
+    for (int t = 0; t < K_; ++t) box(cur_.u[t], ulo_, uhi_, cur_.zul[t], cur_.zuu[t]);
+    for (int t = 1; xb_ && t <= K_; ++t) box(cur_.x[t], xlo_, xhi_, cur_.zxl[t], cur_.zxu[t]);
+    for (int o = 0; o < cur_.v.size(); ++o)
+      e.compl_ = std::max(e.compl_, std::abs(cur_.v(o) * cur_.sig(o) - mu));
+    err_.compl_ = e.compl_;
+    err_mu_ = mu;
+  }
   constexpr double kSmax = 100;
   const double sd = std::max(kSmax, (err_.ysum + err_.zsum) / std::max(1, err_.ny + err_.nz)) / kSmax;
   const double sc = std::max(kSmax, err_.zsum / std::max(1, err_.nz)) / kSmax;
-  return std::max({err_.dual / sd, err_.primal, err_.compl_ / sc});
+  return std::max({err_.dual / sd, err_.primal, (mu == 0 ? err_.compl0 : err_.compl_) / sc});
 }
 
 template <int NX, int NU>
@@ -130,27 +145,10 @@ template <int NX, int NU>
 void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
   const bool ls = mode == KktMode::kLeastSquares, newton = mode == KktMode::kNewton;
   const double diag = ls ? 1.0 : resto_zeta_;
-  for (int t = 0; t <= K_; ++t) {
-    auto& Hxx = kkt_.Hxx[t];
-    if (!newton) {
-      Hxx.setIdentity(nx_, nx_);
-      Hxx *= diag;
-      if (t < K_) {
-        kkt_.Huu[t].setIdentity(nu_, nu_);
-        kkt_.Huu[t] *= diag;
-        kkt_.Hxu[t].setZero(nx_, nu_);
-      }
-    } else if (t < K_) {
-      model_->WeightedHessian(dt_, it.x[t], it.u[t], it.lam[t], hess_);
-      Hxx = Q2_ - hess_.topLeftCorner(nx_, nx_);
-      kkt_.Hxu[t] = -hess_.topRightCorner(nx_, nu_);
-      kkt_.Huu[t] = R2_ - hess_.bottomRightCorner(nu_, nu_);
-    } else {
-      Hxx = Qf2_;
-    }
-    if (t < K_ && !ls) BoxSigma(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], kkt_.Huu[t]);
-    if (t == 0) continue;
-    if (!ls) BoxSigma(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], Hxx);
+  // Bounds and obstacles on x_t (t >= 1): Sigma, and the condensed slacks D_s g g' plus the
+  // obstacle curvature 2 yd I.
+  auto state_terms = [&](int t, auto&& Hxx) {
+    if (!ls && xb_) BoxSigma(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], Hxx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double ds = ls ? 1.0 : it.v(o) / it.sig(o);
@@ -161,7 +159,27 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
       Hxx(0, 1) += ds * gx * gy;
       Hxx(1, 0) += ds * gx * gy;
     }
+  };
+  for (int t = 0; t < K_; ++t) {
+    auto& H = kkt_.H[t];
+    if (newton) {
+      model_->WeightedHessian(dt_, it.x[t], it.u[t], it.lam[t], H);
+      H = -H;
+      H.template topLeftCorner<NX, NX>(nx_, nx_) += Q2_;
+      H.template bottomRightCorner<NU, NU>(nu_, nu_) += R2_;
+    } else {
+      H.setIdentity();
+      H *= diag;
+    }
+    if (!ls) {
+      auto Huu = H.template bottomRightCorner<NU, NU>(nu_, nu_);
+      BoxSigma(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], Huu);
+    }
+    if (t > 0) state_terms(t, H.template topLeftCorner<NX, NX>(nx_, nx_));
   }
+  if (newton) kkt_.HK = Qf2_;
+  else kkt_.HK.setIdentity(), kkt_.HK *= diag;
+  state_terms(K_, kkt_.HK);
 }
 
 // Right-hand side for constraint residuals (c, dres, term); the gradient is that of the
@@ -188,7 +206,7 @@ void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>&
     if (obj) gx.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     else gx.setZero();
     if (ls) gx += it.zxu[t] - it.zxl[t];
-    else BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
+    else if (xb_) BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double w = ls ? -it.v(o)
@@ -242,7 +260,7 @@ void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& d
   if (terminal_) s.nu = kkt_.nu;
   if (terminal_ && !least_squares) s.nu -= it.nu;
   for (int t = 1; t <= K_; ++t) {
-    if (!least_squares) BoxDual(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], s.x[t], mu, s.zxl[t], s.zxu[t]);
+    if (!least_squares && xb_) BoxDual(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], s.x[t], mu, s.zxl[t], s.zxu[t]);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double dsig = gpos_x_(o) * s.x[t](0) + gpos_y_(o) * s.x[t](1) +
@@ -280,7 +298,7 @@ double RiccatiIpm<NX, NU>::GradBarrierTimesStep(const Iterate& it, const Iterate
   for (int t = 1; t <= K_; ++t) {
     tmpx2_ = it.x[t] - xg_;
     tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
-    BoxGradient(it.x[t], xlo_, xhi_, mu_, tmpx_);
+    if (xb_) BoxGradient(it.x[t], xlo_, xhi_, mu_, tmpx_);
     gd += tmpx_.dot(s.x[t]);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;

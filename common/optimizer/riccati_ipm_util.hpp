@@ -11,18 +11,18 @@ namespace tlqr::internal {
 /// Ipopt's damping factor for variables with exactly one bound.
 inline constexpr double kKappaD = 1e-5;
 
-/// -mu sum ln(slack) + kappa_d mu (slack of a one-sided bound).
+/// -mu sum ln(slack) + kappa_d mu (slack of a one-sided bound); one log per block.
 template <class V>
 double BoxBarrier(const V& x, const V& lo, const V& hi, double mu) {
-  double b = 0;
+  double prod = 1, damp = 0;
   for (int i = 0; i < x.size(); ++i) {
     const bool hl = std::isfinite(lo(i)), hh = std::isfinite(hi(i));
-    if (hl) b -= mu * std::log(x(i) - lo(i));
-    if (hh) b -= mu * std::log(hi(i) - x(i));
-    if (hl && !hh) b += kKappaD * mu * (x(i) - lo(i));
-    if (hh && !hl) b += kKappaD * mu * (hi(i) - x(i));
+    if (hl) prod *= x(i) - lo(i);
+    if (hh) prod *= hi(i) - x(i);
+    if (hl && !hh) damp += x(i) - lo(i);
+    if (hh && !hl) damp += hi(i) - x(i);
   }
-  return b;
+  return -mu * std::log(prod) + kKappaD * mu * damp;
 }
 
 /// g += gradient of BoxBarrier.
@@ -46,15 +46,15 @@ void BoxSigma(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, H&
   }
 }
 
-/// max |z * slack - mu| over present bounds; accumulates sum |z * slack - mu|, sum z and
-/// the number of bounds.
+/// max |z * slack - mu| over present bounds; accumulates sum |z * slack - mu|, sum z, the
+/// number of bounds and max |z * slack| (the error at mu = 0).
 template <class V>
 double BoxCompl(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, double mu,
-                double& sum, double& zsum, int& nz) {
+                double& sum, double& zsum, int& nz, double& max0) {
   double e = 0;
   auto add = [&](double z, double s) {
-    const double r = std::abs(z * s - mu);
-    e = std::fmax(e, r), sum += r, zsum += z, ++nz;
+    const double zs = z * s, r = std::abs(zs - mu);
+    e = std::fmax(e, r), sum += r, zsum += z, ++nz, max0 = std::fmax(max0, std::abs(zs));
   };
   for (int i = 0; i < x.size(); ++i) {
     if (std::isfinite(lo(i))) add(zl(i), x(i) - lo(i));

@@ -10,12 +10,14 @@
 ///   s.t. dx_{t+1} = A_t dx_t + B_t du_t + e_t            (multiplier lam_t, new value)
 ///        dx_K - delta_c (nu - nu_cur) = -r_T              (only with a terminal equality)
 ///
-/// where H_t has blocks Hxx_t, Hxu_t, Huu_t (Hxx_0 and Hxu_0 are unused). With the sign of
+/// where H_t is the (nx+nu)^2 stage Hessian over (x_t, u_t) (only its uu block at t = 0) and
+/// AB_t = [A_t B_t] the stacked Jacobian, nx x (nx+nu). With the sign of
 /// trajectory_optimizer.hpp (Lagrangian J + lam'(x_{t+1} - f)), lam_t = -dV_{t+1}/dx_{t+1}.
 /// The terminal multiplier nu enters through a Schur complement: dx_K = a + M nu with
 /// M = -sum Gamma' B Quu^{-1} B' Gamma <= 0, so the step exists whenever every Quu_t > 0.
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/Core>
 #include <vector>
 
@@ -27,12 +29,26 @@ struct StageTypes {
                                                                               : NX + NU;
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
+  using VecZ = Eigen::Matrix<double, kNxu, 1>;
   using MatXX = Eigen::Matrix<double, NX, NX>;
   using MatXU = Eigen::Matrix<double, NX, NU>;
   using MatUX = Eigen::Matrix<double, NU, NX>;
   using MatUU = Eigen::Matrix<double, NU, NU>;
+  using MatXZ = Eigen::Matrix<double, NX, kNxu>;
   using MatZZ = Eigen::Matrix<double, kNxu, kNxu>;
 };
+
+/// First / last n entries of a vector, as a fixed-size block when N is fixed.
+template <int N, class V>
+auto Head(V&& v, int n) {
+  if constexpr (N == Eigen::Dynamic) return v.head(n);
+  else return v.template head<N>();
+}
+template <int N, class V>
+auto Tail(V&& v, int n) {
+  if constexpr (N == Eigen::Dynamic) return v.tail(n);
+  else return v.template tail<N>();
+}
 
 template <int NX, int NU>
 class RiccatiKkt {
@@ -40,10 +56,13 @@ class RiccatiKkt {
   using T = StageTypes<NX, NU>;
   using VecX = typename T::VecX;
   using VecU = typename T::VecU;
+  using VecZ = typename T::VecZ;
   using MatXX = typename T::MatXX;
   using MatXU = typename T::MatXU;
   using MatUX = typename T::MatUX;
   using MatUU = typename T::MatUU;
+  using MatXZ = typename T::MatXZ;
+  using MatZZ = typename T::MatZZ;
 
   /// Sizes every stage; allocates only when (K, nx, nu) differ from the last call.
   void Resize(int K, int nx, int nm);
@@ -57,10 +76,13 @@ class RiccatiKkt {
   /// Vector sweep and rollout for the current gx, gu, e, r_T: fills dx, du, lam, nu.
   void Solve();
 
-  // Inputs (stage t = 0..K-1; index K of Hxx / gx is the terminal stage).
-  std::vector<MatXX> A, Hxx;
-  std::vector<MatXU> B, Hxu;
-  std::vector<MatUU> Huu;
+  auto A(int t) const { return AB[t].template leftCols<NX>(nx_); }
+  auto B(int t) const { return AB[t].template rightCols<NU>(nu_); }
+
+  // Inputs (stage t = 0..K-1; HK and gx[K] belong to the terminal stage).
+  std::vector<MatXZ> AB;
+  std::vector<MatZZ> H;
+  MatXX HK;
   std::vector<VecX> gx, e;
   std::vector<VecU> gu;
   bool terminal = false;
@@ -72,6 +94,7 @@ class RiccatiKkt {
 
  private:
   void Rollout();
+  bool Invert(const MatUU& Q, MatUU& inv);
 
   int K_ = -1, nx_ = 0, nu_ = 0;
   double delta_c_ = 0;
@@ -79,13 +102,16 @@ class RiccatiKkt {
   std::vector<VecX> p_;
   std::vector<MatUX> Kfb_, Knu_;
   std::vector<VecU> kff_;
-  std::vector<Eigen::LLT<MatUU>> llt_;
+  std::vector<MatUU> Quu_inv_;
+  Eigen::LLT<MatUU> llt_;
   Eigen::LLT<MatXX> schur_;
-  MatXX M_, PA_, Qxx_, Cl_, S_;
-  MatXU PB_, BG_;
+  MatXZ PAB_;
+  MatZZ Qzz_;
+  MatXX M_, Cl_, S_;
   MatUX Qux_, BtG_;
   MatUU Quu_;
   VecX pe_, rhs_;
+  VecZ qz_;
   VecU qu_;
 };
 
@@ -97,60 +123,66 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
     v.resize(n);
     for (auto& m : v) m.setZero(r, c);
   };
-  mats(A, K, nx, nx), mats(Hxx, K + 1, nx, nx), mats(B, K, nx, nm), mats(Hxu, K, nx, nm);
-  mats(Huu, K, nm, nm), mats(gx, K + 1, nx, 1), mats(e, K, nx, 1), mats(gu, K, nm, 1);
-  mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nm, 1);
+  const int nz = nx + nm;
+  mats(AB, K, nx, nz), mats(H, K, nz, nz), mats(gx, K + 1, nx, 1), mats(e, K, nx, 1);
+  mats(gu, K, nm, 1), mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nm, 1);
   mats(P_, K + 1, nx, nx), mats(Gam_, K + 1, nx, nx), mats(p_, K + 1, nx, 1);
-  mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1);
-  llt_.resize(K);
-  for (auto& l : llt_) l.compute(MatUU::Identity(nm, nm));
+  mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1), mats(Quu_inv_, K, nm, nm);
+  llt_.compute(MatUU::Identity(nm, nm));
   schur_.compute(MatXX::Identity(nx, nx));
-  r_T.setZero(nx), nu_cur.setZero(nx), nu.setZero(nx);
-  M_.setZero(nx, nx), PA_.setZero(nx, nx), Qxx_.setZero(nx, nx), Cl_.setZero(nx, nx);
-  S_.setZero(nx, nx), PB_.setZero(nx, nm), BG_.setZero(nx, nm), Qux_.setZero(nm, nx);
-  BtG_.setZero(nm, nx), Quu_.setZero(nm, nm), pe_.setZero(nx), rhs_.setZero(nx);
-  qu_.setZero(nm);
+  HK.setZero(nx, nx), r_T.setZero(nx), nu_cur.setZero(nx), nu.setZero(nx);
+  PAB_.setZero(nx, nz), Qzz_.setZero(nz, nz), M_.setZero(nx, nx), Cl_.setZero(nx, nx);
+  S_.setZero(nx, nx), Qux_.setZero(nm, nx), BtG_.setZero(nm, nx), Quu_.setZero(nm, nm);
+  pe_.setZero(nx), rhs_.setZero(nx), qz_.setZero(nz), qu_.setZero(nm);
+}
+
+// inv = Q^{-1} when Q is positive definite (Cholesky pivots bounded away from zero).
+template <int NX, int NU>
+bool RiccatiKkt<NX, NU>::Invert(const MatUU& Q, MatUU& inv) {
+  llt_.compute(Q);
+  if (llt_.info() != Eigen::Success) return false;
+  const auto d = llt_.matrixLLT().diagonal();
+  if (!(d.minCoeff() > 1e-10 * (1.0 + d.maxCoeff()))) return false;
+  if constexpr (NU != Eigen::Dynamic && NU <= 4) {
+    inv = Q.inverse();  // closed form for small fixed sizes
+  } else {
+    inv.setIdentity(nu_, nu_);
+    llt_.solveInPlace(inv);
+  }
+  return true;
 }
 
 template <int NX, int NU>
 bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
-  P_[K_] = Hxx[K_];
+  P_[K_] = HK;
   P_[K_].diagonal().array() += delta_w;
   if (terminal) {
     Gam_[K_].setIdentity(nx_, nx_);
     M_.setZero(nx_, nx_);
   }
   for (int t = K_ - 1; t >= 0; --t) {
-    PA_.noalias() = P_[t + 1] * A[t];
-    PB_.noalias() = P_[t + 1] * B[t];
-    Quu_ = Huu[t];
-    Quu_.diagonal().array() += delta_w;
-    Quu_.noalias() += B[t].transpose() * PB_;
-    llt_[t].compute(Quu_);
-    if (llt_[t].info() != Eigen::Success) return false;
-    const auto& L = llt_[t].matrixLLT();
-    if (!(L.diagonal().minCoeff() > 1e-10 * (1.0 + L.diagonal().maxCoeff()))) return false;
-    Qux_ = Hxu[t].transpose();
-    Qux_.noalias() += B[t].transpose() * PA_;
-    Kfb_[t] = Qux_;
-    llt_[t].solveInPlace(Kfb_[t]);
-    Kfb_[t] = -Kfb_[t];
+    // Q = H + [A B]' P [A B], one product over the stacked Jacobian.
+    PAB_.noalias() = P_[t + 1] * AB[t];
+    Qzz_ = H[t];
+    Qzz_.diagonal().array() += delta_w;
+    Qzz_.noalias() += AB[t].transpose() * PAB_;
+    Quu_ = Qzz_.template bottomRightCorner<NU, NU>(nu_, nu_);
+    if (!Invert(Quu_, Quu_inv_[t])) return false;
+    Qux_ = Qzz_.template bottomLeftCorner<NU, NX>(nu_, nx_);
+    Kfb_[t].noalias() = -Quu_inv_[t] * Qux_;
     if (terminal) {
-      BtG_.noalias() = B[t].transpose() * Gam_[t + 1];
-      Knu_[t] = BtG_;
-      llt_[t].solveInPlace(Knu_[t]);
-      Knu_[t] = -Knu_[t];
+      BtG_.noalias() = B(t).transpose() * Gam_[t + 1];
+      Knu_[t].noalias() = -Quu_inv_[t] * BtG_;
       M_.noalias() += BtG_.transpose() * Knu_[t];
-      Cl_ = A[t];
-      Cl_.noalias() += B[t] * Kfb_[t];
+      Cl_ = A(t);
+      Cl_.noalias() += B(t) * Kfb_[t];
       Gam_[t].noalias() = Cl_.transpose() * Gam_[t + 1];
     }
     if (t == 0) break;
-    Qxx_ = Hxx[t];
-    Qxx_.diagonal().array() += delta_w;
-    Qxx_.noalias() += A[t].transpose() * PA_;
-    Qxx_.noalias() += Qux_.transpose() * Kfb_[t];
-    P_[t] = 0.5 * (Qxx_ + Qxx_.transpose());
+    auto& P = P_[t];
+    P = Qzz_.template topLeftCorner<NX, NX>(nx_, nx_);
+    P.noalias() += Qux_.transpose() * Kfb_[t];
+    P = 0.5 * (P + P.transpose()).eval();
   }
   return true;
 }
@@ -174,8 +206,8 @@ void RiccatiKkt<NX, NU>::Rollout() {
     du[t] = kff_[t];
     du[t].noalias() += Kfb_[t] * dx[t];
     dx[t + 1] = e[t];
-    dx[t + 1].noalias() += A[t] * dx[t];
-    dx[t + 1].noalias() += B[t] * du[t];
+    dx[t + 1].noalias() += A(t) * dx[t];
+    dx[t + 1].noalias() += B(t) * du[t];
   }
 }
 
@@ -185,14 +217,11 @@ void RiccatiKkt<NX, NU>::Solve() {
   for (int t = K_ - 1; t >= 0; --t) {
     pe_ = p_[t + 1];
     pe_.noalias() += P_[t + 1] * e[t];
-    qu_ = gu[t];
-    qu_.noalias() += B[t].transpose() * pe_;
-    kff_[t] = qu_;
-    llt_[t].solveInPlace(kff_[t]);
-    kff_[t] = -kff_[t];
+    qz_.noalias() = AB[t].transpose() * pe_;
+    qu_ = gu[t] + Tail<NU>(qz_, nu_);
+    kff_[t].noalias() = -Quu_inv_[t] * qu_;
     if (t == 0) break;
-    p_[t] = gx[t];
-    p_[t].noalias() += A[t].transpose() * pe_;
+    p_[t] = gx[t] + Head<NX>(qz_, nx_);
     p_[t].noalias() += Kfb_[t].transpose() * qu_;
   }
   Rollout();

@@ -27,7 +27,7 @@ template <int NX, int NU>
 double RiccatiIpm<NX, NU>::PrimalFracToBound(const Iterate& it, const Iterate& s) const {
   double a = 1;
   for (int t = 0; t < K_; ++t) a = BoxFracToBound(it.u[t], ulo_, uhi_, s.u[t], tau_, a);
-  for (int t = 1; t <= K_; ++t) a = BoxFracToBound(it.x[t], xlo_, xhi_, s.x[t], tau_, a);
+  for (int t = 1; xb_ && t <= K_; ++t) a = BoxFracToBound(it.x[t], xlo_, xhi_, s.x[t], tau_, a);
   return PositiveFracToBound(it.sig, s.sig, tau_, a);
 }
 
@@ -87,7 +87,7 @@ void RiccatiIpm<NX, NU>::ResetDualsToBounds(Iterate& it) const {
     }
   };
   for (int t = 0; t < K_; ++t) box(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t]);
-  for (int t = 1; t <= K_; ++t) box(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t]);
+  for (int t = 1; xb_ && t <= K_; ++t) box(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t]);
   for (int o = 0; o < it.v.size(); ++o) clip(it.v(o), it.sig(o));
 }
 

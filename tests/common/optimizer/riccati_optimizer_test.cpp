@@ -205,13 +205,13 @@ TEST_F(RiccatiBackend, NonFiniteGuessIsAnInternalErrorWithAMessage) {
 }
 
 // One receding-horizon step: start from x_1, guess = the optimum shifted by one step (last
-// control repeated, last state re-simulated), multipliers shifted the same way.
+// control zero, last state re-simulated), multipliers shifted, the last one repeated.
 InitialGuess Shifted(const PlanningProblem& p, const SolveResult& r) {
   const int K = p.K;
   InitialGuess g;
   g.traj.controls.resize(p.nu(), K);
   g.traj.controls.leftCols(K - 1) = r.traj.controls.rightCols(K - 1);
-  g.traj.controls.col(K - 1) = r.traj.controls.col(K - 1);
+  g.traj.controls.col(K - 1).setZero();  // stop: the car and unicycle stay put
   g.traj.states.resize(p.nx(), K + 1);
   g.traj.states.leftCols(K) = r.traj.states.rightCols(K);
   Eigen::VectorXd next(p.nx());
