@@ -46,6 +46,9 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/service_tests.cmake)
 add_subdirectory(netns)        # root; tests/netns/netns.sh hosts, label netns
 add_subdirectory(containers)   # root; docker/compose.yaml for real, labels containers;slow
 
+# --- reliability and security (issue 7) ---
+add_subdirectory(reliability)
+
 # --- evaluation: Fig. 3 sweep, Theorem 1, tube, replan rule (issue 4) ---
 tlqr_add_gtest(eval_test
   SOURCES common/eval/replan_rule_test.cpp
