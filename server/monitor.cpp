@@ -4,6 +4,7 @@
 
 #include "dds/mapping.hpp"
 #include "dds/topics.hpp"
+#include "eval/replan_rule.hpp"
 
 namespace tlqr::server {
 
@@ -105,6 +106,26 @@ struct ReplanMonitor::Impl {
     }
   }
 
+  // The reported error against the plan's threshold, or with replan_metric "mahalanobis"
+  // d^2 of the reported state on the plan's predicted tube against the chi-square level
+  // (eval/replan_rule.hpp). False when the report cannot be judged (step outside the plan).
+  static bool Measure(const dds::PlanMessage& current, const dds::TrackingReport& r,
+                      double* measure, double* threshold) {
+    if (current.request.replan_metric != "mahalanobis") return true;
+    const Plan& p = current.plan;
+    const int k = r.step - p.start_step;
+    if (k < 0 || k > p.horizon || r.state.size() != p.nx) return false;
+    try {
+      const ReplanRule rule = ReplanRuleFor(current.request);
+      *measure = TrackingMeasure(rule, k, r.state - p.nominal.states.col(k), p);
+      *threshold = TriggerLevel(rule, p.nx);
+      return true;
+    } catch (const std::exception& e) {
+      spdlog::warn("mahalanobis rule for {}: {}", r.client_id, e.what());
+      return false;
+    }
+  }
+
   void OnReport(const dds::TrackingReport& r) {
     std::optional<Request> request;
     dds::ReplanEvent event;
@@ -115,10 +136,10 @@ struct ReplanMonitor::Impl {
       Track& t = it->second;
       const Plan& p = t.current.plan;
       if (r.plan_id != p.plan_id || r.revision != p.revision) return;
-      const double threshold = t.current.replan_threshold;
-      if (!(r.error > threshold)) return;
+      double measure = r.error, threshold = t.current.replan_threshold;
+      if (!Measure(t.current, r, &measure, &threshold) || !(measure > threshold)) return;
       event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,
-               p.revision, r.step, r.error, threshold, "", Status::kOk, ""};
+               p.revision, r.step, measure, threshold, "", Status::kOk, ""};
       if (t.in_flight) {
         event.reason = "a replan is in flight";
       } else if (Clock::now() < t.quiet_until) {

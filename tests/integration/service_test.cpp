@@ -119,6 +119,31 @@ TEST_F(Service, DisturbanceTriggersReplanFromTheReportedStateAndStep) {
   EXPECT_TRUE(triggered && published) << t["events"].dump();
 }
 
+TEST_F(Service, MahalanobisMetricReplansOnASmallDeviationOutsideThePredictedTube) {
+  // Noise eps = 0.01: the Lemma 1 tube is a few centimetres wide, so a 0.1 m push is far
+  // outside it (d^2 >> chi2(3, 0.99) = 11.34) but below the Euclidean default 0.25.
+  StartServer(192, {"--workers", "2"});
+  const char* kTube =
+      R"({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0], "horizon": 20,
+          "dt": 0.7, "noise_eps": 0.01, "replan_metric": "mahalanobis", "replan_threshold": 0.99})";
+  const std::string tube = WriteFile(TestTmp("tube.json"), kTube);
+  const std::string euclid = WriteFile(TestTmp("euclid.json"), kPaperJson);
+  const std::vector<std::string> common = {"--eps", "0.0", "--seed", "5", "--disturb-step", "8",
+                                           "--disturb", "0.1,0.1,0.0", "--step-ms", "20",
+                                           "--timeout-ms", "60000"};
+  auto run = [&](const std::string& req, const std::string& name) {
+    std::vector<std::string> args = {"run", req, "--trace", TestTmp(name + ".json")};
+    args.insert(args.end(), common.begin(), common.end());
+    EXPECT_EQ(RunProgram(ClientArgs(args), TestTmp(name + ".log")), 0);
+    return ReadJson(TestTmp(name + ".json"));
+  };
+  const auto m = run(tube, "mahalanobis");
+  ASSERT_GE(m["summary"]["replans"].get<int>(), 1) << m["events"].dump();
+  EXPECT_GT(m["revisions"][1]["trigger_error"].get<double>(), 11.34) << "d^2, not metres";
+  const auto e = run(euclid, "euclidean");
+  EXPECT_EQ(e["summary"]["replans"].get<int>(), 0) << "0.14 m is below the Euclidean 0.25";
+}
+
 TEST_F(Service, BadRequestsGetInvalidRequestWhileGoodOnesAreServed) {
   StartServer(184, {"--workers", "2"});
   client::Client& c = NewClient();
