@@ -17,7 +17,7 @@ inline double PositiveParam(const std::map<std::string, double>& params, const s
   const double value = it == params.end() ? fallback : it->second;
   if (!std::isfinite(value) || value <= 0) {
     throw std::invalid_argument("model_params." + key + ": must be a finite number > 0, got " +
-                                std::to_string(value));
+                                std::to_string(value) + "; give a positive number");
   }
   return value;
 }
