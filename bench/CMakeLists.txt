@@ -10,3 +10,7 @@ target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/int
 target_link_libraries(service_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(service_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(service_bench tlqr_server)
+
+# The core on Ipopt: cold and warm solve time vs K, TV-LQR time vs K, peak RSS (issue 2).
+add_executable(core_bench core_bench.cpp)
+target_link_libraries(core_bench PRIVATE tlqr_core tlqr_warnings)
