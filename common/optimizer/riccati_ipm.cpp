@@ -192,6 +192,7 @@ void RiccatiIpm<NX, NU>::UpdateBarrier() {
     in_soft_resto_ = false, soft_resto_iters_ = 0, last_rejection_filter_ = false;
     tiny_step_ = false;
     if (!changed) break;
+    EvalValues(cur_, vcur_);  // the barrier function at the new mu
   }
 }
 

@@ -98,14 +98,14 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
       e.ysum += std::abs(it.yd(o)), e.zsum += it.v(o);
       ++e.ny, ++e.nz;
     }
-    for (int i = 0; i < nx_; ++i) dual(tmpx_(i));
+    // A terminal equality fixes x_K (Ipopt: a parameter, not a variable): no dual row.
+    if (!(t == K_ && terminal_))
+      for (int i = 0; i < nx_; ++i) dual(tmpx_(i));
     if (xb_) e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, e.sum,
                                            e.zsum, e.nz, e.compl0));
   }
   if (terminal_) {
     for (int i = 0; i < nx_; ++i) primal(v.term(i));
-    e.ysum += it.nu.template lpNorm<1>();
-    e.ny += nx_;
   }
   e.n += e.nz;
 }
@@ -147,8 +147,10 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
   const double diag = ls ? 1.0 : resto_zeta_;
   // Bounds and obstacles on x_t (t >= 1): Sigma, and the condensed slacks D_s g g' plus the
   // obstacle curvature 2 yd I.
+  kkt_.use_rx = newton && n_obs_ > 0;
   auto state_terms = [&](int t, auto&& Hxx) {
     if (!ls && xb_) BoxSigma(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], Hxx);
+    if (kkt_.use_rx) kkt_.Rx[t].setZero();
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double ds = ls ? 1.0 : it.v(o) / it.sig(o);
@@ -158,6 +160,9 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
       Hxx(1, 1) += ds * gy * gy + curv;
       Hxx(0, 1) += ds * gx * gy;
       Hxx(1, 0) += ds * gx * gy;
+      if (!kkt_.use_rx) continue;
+      auto& R = kkt_.Rx[t];
+      R(0, 0) += gx * gx, R(1, 1) += gy * gy, R(0, 1) += gx * gy, R(1, 0) += gx * gy;
     }
   };
   for (int t = 0; t < K_; ++t) {
@@ -209,8 +214,8 @@ void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>&
     else if (xb_) BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
-      const double w = ls ? -it.v(o)
-                          : it.v(o) / it.sig(o) * dres(o) - mu / it.sig(o) + kKappaD * mu;
+      const double ds = it.v(o) / it.sig(o) + (mode == KktMode::kNewton ? delta_w_ : 0.0);
+      const double w = ls ? -it.v(o) : ds * dres(o) - mu / it.sig(o) + kKappaD * mu;
       gx(0) += gpos_x_(o) * w;
       gx(1) += gpos_y_(o) * w;
     }
@@ -269,10 +274,11 @@ void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& d
         s.yd(o) = dsig - it.v(o);  // the new yd itself
         continue;
       }
-      const double sig = it.sig(o), v = it.v(o), ds = v / sig;
+      const double sig = it.sig(o), v = it.v(o), sigma = v / sig;
+      const double ds = sigma + (mode == KktMode::kNewton ? delta_w_ : 0.0);
       s.sig(o) = dsig;
       s.yd(o) = ds * dsig + (-mu / sig + kKappaD * mu - it.yd(o));
-      s.v(o) = (mu - v * sig) / sig - ds * dsig;
+      s.v(o) = (mu - v * sig) / sig - sigma * dsig;
     }
   }
 }
@@ -280,8 +286,8 @@ void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& d
 template <int NX, int NU>
 bool RiccatiIpm<NX, NU>::ComputeStep(const Iterate& it, Iterate& step, KktMode mode) {
   AssembleHessian(it, mode);
-  AssembleRhs(it, vcur_.c, vcur_.dres, vcur_.term, mode);
   if (!FactorizeWithCorrection(mode)) return false;
+  AssembleRhs(it, vcur_.c, vcur_.dres, vcur_.term, mode);  // needs delta_w (slacks)
   kkt_.Solve();
   RecoverStep(it, vcur_.dres, step, mode);
   return StepFinite(step);

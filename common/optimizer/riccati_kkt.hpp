@@ -85,6 +85,10 @@ class RiccatiKkt {
   MatXX HK;
   std::vector<VecX> gx, e;
   std::vector<VecU> gu;
+  /// Optional delta_w-scaled addition to Hxx_t (t = 1..K): Ipopt regularizes condensed
+  /// slacks too, so their block J_d' J_d grows with delta_w.
+  std::vector<MatXX> Rx;
+  bool use_rx = false;
   bool terminal = false;
   VecX r_T, nu_cur;
   // Outputs.
@@ -126,7 +130,7 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
   const int nz = nx + nm;
   mats(AB, K, nx, nz), mats(H, K, nz, nz), mats(gx, K + 1, nx, 1), mats(e, K, nx, 1);
   mats(gu, K, nm, 1), mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nm, 1);
-  mats(P_, K + 1, nx, nx), mats(Gam_, K + 1, nx, nx), mats(p_, K + 1, nx, 1);
+  mats(Rx, K + 1, nx, nx), mats(P_, K + 1, nx, nx), mats(Gam_, K + 1, nx, nx), mats(p_, K + 1, nx, 1);
   mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1), mats(Quu_inv_, K, nm, nm);
   llt_.compute(MatUU::Identity(nm, nm));
   schur_.compute(MatXX::Identity(nx, nx));
@@ -156,6 +160,7 @@ template <int NX, int NU>
 bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
   P_[K_] = HK;
   P_[K_].diagonal().array() += delta_w;
+  if (use_rx && delta_w > 0) P_[K_] += delta_w * Rx[K_];
   if (terminal) {
     Gam_[K_].setIdentity(nx_, nx_);
     M_.setZero(nx_, nx_);
@@ -165,6 +170,8 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
     PAB_.noalias() = P_[t + 1] * AB[t];
     Qzz_ = H[t];
     Qzz_.diagonal().array() += delta_w;
+    if (use_rx && delta_w > 0 && t > 0)
+      Qzz_.template topLeftCorner<NX, NX>(nx_, nx_) += delta_w * Rx[t];
     Qzz_.noalias() += AB[t].transpose() * PAB_;
     Quu_ = Qzz_.template bottomRightCorner<NU, NU>(nu_, nu_);
     if (!Invert(Quu_, Quu_inv_[t])) return false;

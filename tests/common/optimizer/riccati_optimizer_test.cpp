@@ -1,13 +1,15 @@
-// GCC pairs the replaced operator new / delete below with malloc / free and warns.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 // The riccati backend against truths that do not come from it: the reference numbers of
 // PROBLEM.md, a dense KKT solve of a linear-quadratic problem, re-simulated dynamics and
 // bounds, and the Ipopt backend from the same initial guess.
+// GCC pairs the replaced operator new / delete below with malloc / free and warns.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -275,6 +277,82 @@ TEST_F(RiccatiBackend, DynamicSizeStagesMatchTheFixedSizeOnes) {
   EXPECT_NEAR(d.cost, f.cost, 1e-12);
   EXPECT_LT((d.traj.states - f.traj.states).cwiseAbs().maxCoeff(), 1e-10);
 }
+
+// Both backends from the same initial guess reach the same local optimum.
+struct CrossCase {
+  const char* name;
+  Request request;
+  const char* guess;
+};
+
+Request WithHorizon(int K) {
+  Request r = testing::PaperRequest();
+  r.horizon = K;
+  r.dt = 14.0 / K;  // the paper's 14 s
+  return r;
+}
+
+std::vector<CrossCase> CrossCases() {
+  std::vector<CrossCase> cases;
+  cases.push_back({"paper_zero", testing::PaperRequest(), "zero"});
+  cases.push_back({"paper_interpolate", testing::PaperRequest(), "interpolate"});
+  Request obs = testing::PaperRequest();
+  obs.obstacles = {{{-1.0, 0.75}, 0.1}, {{-0.7, 0.95}, 0.08}};
+  obs.obstacle_margin = 0.02;
+  cases.push_back({"obstacles", obs, "interpolate"});
+  Request xb = testing::PaperRequest();
+  xb.bounds.x_max = Numbers{10, 0.8, 10};
+  cases.push_back({"state_bounds", xb, "interpolate"});
+  Request uni = testing::PaperRequest();
+  uni.model = "unicycle";
+  cases.push_back({"unicycle", uni, "zero"});
+  Request di;
+  di.model = "double_integrator_2d";
+  di.start = {0.0, 0.0, 0.0, 0.0};
+  di.goal = {1.0, 0.5, 0.0, 0.0};
+  di.horizon = 20;
+  cases.push_back({"double_integrator", di, "zero"});
+  cases.push_back({"paper_K50", WithHorizon(50), "interpolate"});
+  cases.push_back({"paper_K100", WithHorizon(100), "interpolate"});
+  return cases;
+}
+
+class BackendsAgree : public ::testing::TestWithParam<CrossCase> {};
+
+TEST_P(BackendsAgree, SameCostAndTrajectoryFromTheSameGuess) {
+  const CrossCase& c = GetParam();
+  const PlanningProblem p = BuildProblem(c.request);
+  const InitialGuess g = MakeGuess(p, c.guess);
+  const SolveResult ip = MakeIpoptOptimizer()->Solve(p, g, {});
+  const SolveResult rc = MakeRiccatiOptimizer()->Solve(p, g, {});
+  ASSERT_EQ(ip.status, Status::kOk) << ip.message;
+  ASSERT_EQ(rc.status, Status::kOk) << rc.message;
+  EXPECT_NEAR(rc.cost, ip.cost, 1e-6 * std::abs(ip.cost));
+  EXPECT_LT((rc.traj.states - ip.traj.states).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((rc.traj.controls - ip.traj.controls).cwiseAbs().maxCoeff(), 1e-5);
+  testing::ExpectPlanConsistent(p, AsPlan(rc), 1e-8, false);
+}
+
+// Known difference: with a terminal equality Ipopt makes x_K a parameter and regularizes
+// its rank-deficient Jacobian (delta_c on every constraint) where the Riccati backend keeps
+// nu in a Schur complement; the paths, and so the local optima, differ. Both must be
+// feasible optima.
+TEST(BackendsTerminalEquality, BothMeetTheGoalExactly) {
+  Request req = testing::PaperRequest();
+  req.terminal_equality = true;
+  const PlanningProblem p = BuildProblem(req);
+  const InitialGuess g = MakeGuess(p, "interpolate");
+  std::unique_ptr<TrajectoryOptimizer> backends[] = {MakeIpoptOptimizer(), MakeRiccatiOptimizer()};
+  for (const auto& opt : backends) {
+    const SolveResult r = opt->Solve(p, g, {});
+    ASSERT_EQ(r.status, Status::kOk) << opt->name() << ": " << r.message;
+    EXPECT_LT((r.traj.states.col(p.K) - p.xg).cwiseAbs().maxCoeff(), 1e-8) << opt->name();
+    testing::ExpectPlanConsistent(p, AsPlan(r), 1e-8, false);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BackendsAgree, ::testing::ValuesIn(CrossCases()),
+                         [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace tlqr
