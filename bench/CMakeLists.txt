@@ -14,3 +14,8 @@ add_dependencies(service_bench tlqr_server)
 # The core on Ipopt: cold and warm solve time vs K, TV-LQR time vs K, peak RSS (issue 2).
 add_executable(core_bench core_bench.cpp)
 target_link_libraries(core_bench PRIVATE tlqr_core tlqr_warnings)
+
+# Both trajectory-optimizer backends: cold / warm solve time and iterations vs K, TV-LQR
+# gains vs K, peak RSS (issue 5).
+add_executable(solver_bench solver_bench.cpp)
+target_link_libraries(solver_bench PRIVATE tlqr_core tlqr_warnings)
