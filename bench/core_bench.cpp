@@ -2,6 +2,7 @@
 // and goal, zero-control guess), warm re-solve after a one-step shift, TV-LQR time versus K,
 // peak RSS. Prints a table; medians over repeats. Run: build/bench/core_bench [repeats]
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,6 +21,14 @@ namespace {
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// CPU time of this thread: on a machine shared with other jobs it is what the solve costs,
+// while wall time also counts the time the scheduler gave to others.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 double Ms(Clock::time_point a, Clock::time_point b) {
@@ -41,17 +50,19 @@ Request Car(int K) {
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 7;
   auto ipopt = MakeIpoptOptimizer();
-  std::printf("%6s %10s %6s %12s %6s %12s %10s\n", "K", "cold_ms", "iters", "warm_ms",
-              "iters", "riccati_us", "cost");
+  std::printf("%6s %10s %11s %6s %12s %6s %12s %10s\n", "K", "cold_ms", "cold_cpu_ms", "iters",
+              "warm_ms", "iters", "riccati_us", "cost");
   for (int K : {20, 50, 100, 200, 500, 1000}) {
     const PlanningProblem p = BuildProblem(Car(K));
     const InitialGuess guess = MakeGuess(p, "zero");
-    std::vector<double> cold, warm, lqr;
+    std::vector<double> cold, cold_cpu, warm, lqr;
     SolveResult r, w;
     const int reps = K >= 500 ? std::max(3, repeats / 2) : repeats;
     for (int i = 0; i < reps; ++i) {
       auto t0 = Clock::now();
+      const double c0 = CpuMs();
       r = ipopt->Solve(p, guess, {});
+      cold_cpu.push_back(CpuMs() - c0);
       cold.push_back(Ms(t0, Clock::now()));
     }
     // One-step shift: from x_1 over K-1 steps, the optimum's tail with its multipliers.
@@ -76,7 +87,8 @@ int main(int argc, char** argv) {
       ComputeGainsInto(lin, p.Wx, p.Wu, p.Wx, gains);
       lqr.push_back(Ms(t0, Clock::now()) * 1e3);
     }
-    std::printf("%6d %10.2f %6d %12.2f %6d %12.2f %10.6f%s\n", K, Median(cold), r.iterations,
+    std::printf("%6d %10.2f %11.2f %6d %12.2f %6d %12.2f %10.6f%s\n", K, Median(cold),
+                Median(cold_cpu), r.iterations,
                 Median(warm), w.iterations, Median(lqr), r.cost,
                 r.status == Status::kOk ? "" : "  (not ok)");
   }
