@@ -9,6 +9,8 @@
 // --rate R: each client sends R requests per second without waiting (open loop: the offered
 // load does not slow down when the server does); --rate 0: each client sends its next
 // request when the previous one is answered (closed loop: round-trip latency).
+// --resend-ms M: resend a request under its id when M ms passed without a reply (what the
+// client library does); "resends" counts them, "lost" is what no resend recovered either.
 // "discovery_ms": how long until every client matched the server's endpoints.
 // Exit 0 when nothing was lost and at least --min-ok plans were ok; 1 otherwise.
 #include <CLI/CLI.hpp>
@@ -44,12 +46,13 @@ struct Options {
   int timeout_ms = 30000;
   int server_pid = 0;
   int min_ok = 1;
+  int resend_ms = 0;  ///< resend (same id) when no reply came this long; 0 = never
   std::string request_path, json_path;
 };
 
 struct Totals {
   std::mutex mutex;
-  long sent = 0, answered = 0, lost = 0;
+  long sent = 0, answered = 0, lost = 0, resends = 0;
   std::map<std::string, long> statuses;
   std::vector<double> latency_ms, ok_latency_ms;
 
@@ -104,6 +107,22 @@ class RssSampler {
   std::thread thread_;
 };
 
+/// The reply to `id` (sent at `sent_at`), resending the same request id every
+/// --resend-ms as the client library's RequestPlan does; nullopt when the timeout passed.
+std::optional<dds::PlanMessage> Await(client::Client& c, const Request& r, const std::string& id,
+                                      Clock::time_point sent_at, const Options& o, Totals& t) {
+  const auto deadline = sent_at + milliseconds(o.timeout_ms);
+  for (;;) {
+    auto until = deadline;
+    if (o.resend_ms > 0) until = std::min(deadline, Clock::now() + milliseconds(o.resend_ms));
+    if (auto reply = c.WaitReply(id, until)) return reply;
+    if (Clock::now() >= deadline) return std::nullopt;
+    c.Send(r, id);
+    std::lock_guard lock(t.mutex);
+    ++t.resends;
+  }
+}
+
 /// One open-loop client: a sender on a fixed schedule, a waiter that takes the replies in
 /// the order the requests went out (a reply that overtakes an earlier one is timed when its
 /// turn comes: latencies are upper bounds).
@@ -122,7 +141,7 @@ void OpenLoop(client::Client& c, const Request& r, const Options& o, Clock::time
         next = pending.front();
         pending.pop_front();
       }
-      auto reply = c.WaitReply(next.first, next.second + milliseconds(o.timeout_ms));
+      auto reply = Await(c, r, next.first, next.second, o, t);
       t.Add(reply, std::chrono::duration<double, std::milli>(Clock::now() - next.second).count());
     }
   });
@@ -157,7 +176,7 @@ void ClosedLoop(client::Client& c, const Request& r, const Options& o, Clock::ti
       std::lock_guard lock(t.mutex);
       ++t.sent;
     }
-    auto reply = c.WaitReply(id, sent_at + milliseconds(o.timeout_ms));
+    auto reply = Await(c, r, id, sent_at, o, t);
     t.Add(reply, tlqr::reliability::MsSince(sent_at));
   }
 }
@@ -168,7 +187,8 @@ std::string Report(const Options& o, Totals& t, const RssSampler& rss, double wa
   j.precision(2);
   j << "{\"clients\": " << o.clients << ", \"rate_per_client\": " << o.rate
     << ", \"duration_s\": " << o.duration_s << ", \"wall_s\": " << wall_s << ", \"sent\": " << t.sent
-    << ", \"answered\": " << t.answered << ", \"lost\": " << t.lost << ", \"statuses\": {";
+    << ", \"answered\": " << t.answered << ", \"lost\": " << t.lost << ", \"resends\": " << t.resends
+    << ", \"statuses\": {";
   bool first = true;
   for (const auto& [k, v] : t.statuses) {
     j << (first ? "" : ", ") << "\"" << k << "\": " << v;
@@ -198,6 +218,7 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", o.timeout_ms, "a request with no reply this long after it was sent is lost");
   app.add_option("--server-pid", o.server_pid, "sample this process tree's resident memory");
   app.add_option("--min-ok", o.min_ok, "fail unless at least this many plans were ok");
+  app.add_option("--resend-ms", o.resend_ms, "resend the same request id after this long without a reply (0 = never)");
   app.add_option("--request", o.request_path, "request JSON (default: the paper scenario)");
   app.add_option("--json", o.json_path, "also write the report here");
   app.add_option("--dds-config", domain.config_file);

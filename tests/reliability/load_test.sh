@@ -2,7 +2,9 @@
 # Overload (issue 7), on loopback, one tlqr_server (2 workers, queue 64):
 #   capacity: 8 closed-loop clients for CAP_S s -> what the server sustains (ok/s), p50/p99;
 #   soak:     SOAK_CLIENTS open-loop clients offering ~OVERLOAD x capacity for SOAK_S s;
-#             no reply may be lost (busy and timeout are answers), `busy` must show up (the
+#             no reply may be lost (busy and timeout are answers; like the client library, a
+#             request without a reply after 5 s is resent under its id, and the resends are
+#             counted: each one is a reply that did not arrive the first time), `busy` must show up (the
 #             load really was above capacity), the server's memory must stay bounded (no
 #             growth between the first and the second half of the soak);
 #   after:    closed-loop clients again: every answer ok, latency back to normal.
@@ -67,7 +69,7 @@ echo "load_test: capacity $cap plans/s; soak $soak_clients clients x $rate/s for
 sampler=$!
 pids+=("$sampler")
 soak_rc=0
-lg --clients "$soak_clients" --rate "$rate" --duration-s "$soak_s" --timeout-ms 60000 \
+lg --clients "$soak_clients" --rate "$rate" --duration-s "$soak_s" --timeout-ms 60000 --resend-ms 5000 \
   --json "$log_dir/soak.json" >/dev/null 2>"$log_dir/soak.err" || soak_rc=$?
 kill "$sampler" 2>/dev/null || true
 
@@ -88,6 +90,7 @@ out = {
     "soak_s": soak["duration_s"], "soak_clients": soak["clients"],
     "soak_offered_per_s": round(soak["sent"] / soak["wall_s"], 1),
     "soak_sent": soak["sent"], "soak_answered": soak["answered"], "soak_lost": soak["lost"],
+    "soak_resends": soak["resends"],
     "soak_statuses": soak["statuses"], "soak_ok_per_s": soak["ok_per_s"],
     "soak_p50_ms": soak["latency_ms"]["p50"], "soak_p99_ms": soak["latency_ms"]["p99"],
     "server_rss_kb_first_half_max": max(rss[:half]) if half else None,
