@@ -303,7 +303,9 @@ PlanMessage ToPlanMessage(const tlqr_idl_Plan& s) {
   if (has_trajectory) {
     p.nominal.states = ToMatrix(s.states, p.nx, p.horizon + 1, "states");
     p.nominal.controls = ToMatrix(s.controls, p.nu, p.horizon, "controls");
-    p.gains = ToMatrices(s.gains, p.horizon, p.nu, p.nx, "gains");
+    // A failed solve carries its last iterate but no gain schedule.
+    if (s.gains._length > 0 || p.status == Status::kOk)
+      p.gains = ToMatrices(s.gains, p.horizon, p.nu, p.nx, "gains");
   }
   p.details.solver = Text(s.solver);
   p.details.iterations = s.iterations;

@@ -118,9 +118,8 @@ struct Case {
   Status status;
   std::string message_prefix;  // the field the message must start with
   bool says_fix = true;        // the message has "; <what to do>"
-  // The reply is checked on the wire (the spy), not through the client library: the library
-  // drops a non-ok plan that carries a trajectory but no gains (see
-  // DISABLED_NonOkPlanWithTrajectoryReachesTheClientLibrary below).
+  // The reply is checked on the wire (the spy), not through the client library (which now
+  // delivers such plans too: NonOkPlanWithTrajectoryReachesTheClientLibrary below).
   bool on_the_wire = false;
 };
 
@@ -321,11 +320,9 @@ TEST_P(Malformed, GetsItsStatusAndAMessageNamingTheField) {
   EXPECT_EQ(m.plan.nominal.states.size(), 0) << "a refused request carries no trajectory";
 }
 
-// Known bug (reported, common/dds/mapping.cpp is not ours): an infeasible plan carries the
-// last iterate (states, controls) but no gains; ToPlanMessage() rejects "plan.gains: has 0
-// numbers, expected K*nu*nx", so the client library drops the reply and the caller sees a
-// timeout although the server answered. Enable with --gtest_also_run_disabled_tests.
-TEST(Hostile, DISABLED_NonOkPlanWithTrajectoryReachesTheClientLibrary) {
+// An infeasible plan carries the last iterate (states, controls) but no gains; the client
+// library must still deliver it (it used to reject it, so the caller saw a timeout).
+TEST(Hostile, NonOkPlanWithTrajectoryReachesTheClientLibrary) {
   Request r = PaperRequest();
   r.terminal_equality = true;
   r.goal = {48.5, 1.0, 0.0};
