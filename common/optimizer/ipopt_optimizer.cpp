@@ -1,6 +1,8 @@
 // The Ipopt backend: one IpoptApplication per optimizer, initialized once and reused; the
 // sparsity layout cached per problem shape.
 #include <IpIpoptApplication.hpp>
+#include <malloc.h>
+
 #include <cmath>
 #include <mutex>
 
@@ -11,6 +13,19 @@ namespace tlqr {
 namespace {
 
 using Ipopt::ApplicationReturnStatus;
+
+// MUMPS allocates its factor workspace at every factorization and frees it afterwards. With
+// glibc's defaults the freed top of the heap goes back to the kernel at once, so the next
+// iteration page-faults it in again: at K=20 that was 40 % of a solve (core_bench: 23 -> 14 ms).
+// Keep freed memory in the process instead. Process-wide, set once, before the first solve.
+void KeepFreedMemoryForMumps() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_TOP_PAD, 16 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  });
+}
 
 const char* RawName(ApplicationReturnStatus code) {
   switch (code) {
@@ -92,6 +107,7 @@ StatusMessage MapStatus(ApplicationReturnStatus code, bool deadline_hit, double 
 class IpoptOptimizer final : public TrajectoryOptimizer {
  public:
   IpoptOptimizer() : app_(IpoptApplicationFactory()) {
+    KeepFreedMemoryForMumps();
     auto opt = app_->Options();
     opt->SetIntegerValue("print_level", 0);
     opt->SetStringValue("sb", "yes");
@@ -102,6 +118,12 @@ class IpoptOptimizer final : public TrajectoryOptimizer {
     opt->SetNumericValue("acceptable_constr_viol_tol", 1e-9);
     // Inequalities (obstacles) hold as stated, not relaxed by 1e-8.
     opt->SetNumericValue("bound_relax_factor", 0.0);
+    // Every MUMPS call costs ~50 us of fixed bookkeeping (MUMPS 5.5 recomputes its save/restore
+    // sizes per call), more than the solve of a K=20 system: skip the iterative-refinement
+    // solve when the first residual is already small (Ipopt still refines when it is not), and
+    // size the workspace 2x the estimate rather than 11x (Ipopt enlarges it if MUMPS asks).
+    opt->SetIntegerValue("min_refinement_steps", 0);
+    opt->SetIntegerValue("mumps_mem_percent", 100);
     // Initialize("") so that a stray ipopt.opt in the working directory cannot change results.
     init_status_ = app_->Initialize("");
   }
