@@ -38,12 +38,7 @@ netns_cyclone_config "$cfg" "tlqr-rel-$$"
 # Discovery tuning (see the header); TLQR_DDS_DEFAULTS=1 keeps Cyclone's defaults (to compare).
 [ "${TLQR_DDS_DEFAULTS:-0}" = 1 ] || sed -i 's|<ParticipantIndex>|<SPDPInterval>1s</SPDPInterval><LeaseDuration>4s</LeaseDuration>\n      <ParticipantIndex>|' "$cfg"
 unset CYCLONEDDS_URI
-now_ms() { date +%s%3N; }
-failures=0
-check() {
-  local what=$1; shift
-  if "$@"; then echo "ok   - $what"; else echo "FAIL - $what"; failures=$((failures + 1)); fi
-}
+source "$here/support/lib.sh"  # check, now_ms (netns.sh owns the trap)
 
 netns_spawn srv "$log_dir/server.log" "$server" --dds-config "$cfg" --workers 2 --log-level info
 server_pid=$NETNS_LAST_PID

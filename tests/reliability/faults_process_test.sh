@@ -20,25 +20,8 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$log_dir"
 rm -f "$log_dir"/*.log "$log_dir"/*.jsonl
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for p in "${pids[@]}"; do
-    for _ in $(seq 1 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$p" 2>/dev/null || true
-    wait "$p" 2>/dev/null || true
-  done
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
-failures=0
-check() {
-  local what=$1; shift
-  if "$@"; then echo "ok   - $what"; else echo "FAIL - $what"; failures=$((failures + 1)); fi
-}
-now_ms() { date +%s%3N; }
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/support/lib.sh"
+tlqr_stop_on_exit
 
 start_server() {  # start_server LOG [flags] -> server_pid
   local log=$1; shift
@@ -101,15 +84,17 @@ EOF
   --timeout-ms 90000 >"$log_dir/worker-slow.jsonl" 2>"$log_dir/worker-slow.err" &
 slow_pid=$!
 pids+=("$slow_pid")
-# The busy worker: the child whose CPU time grows.
+# The busy worker: the child whose CPU time grows most over 0.5 s (an idle worker's does not
+# grow at all; on a loaded machine the solving one may get well under a full core).
 busy=""
-for _ in $(seq 1 50); do
+for _ in $(seq 1 20); do
   declare -A t1=()
   for w in $(pgrep -P "$server_pid"); do t1[$w]=$(awk '{print $14 + $15}' "/proc/$w/stat" 2>/dev/null || echo 0); done
-  sleep 0.2
+  sleep 0.5
+  best=0
   for w in "${!t1[@]}"; do
     t2=$(awk '{print $14 + $15}' "/proc/$w/stat" 2>/dev/null || echo 0)
-    if [ $((t2 - t1[$w])) -ge 10 ]; then busy=$w; break; fi
+    if [ $((t2 - t1[$w])) -ge 3 ] && [ $((t2 - t1[$w])) -gt "$best" ]; then best=$((t2 - t1[$w])); busy=$w; fi
   done
   unset t1
   [ -z "$busy" ] || break
@@ -123,7 +108,7 @@ for _ in $(seq 1 100); do
   if [ "$(echo "$now" | wc -w)" -eq 2 ] && ! echo " $now" | grep -q " $busy "; then restored_ms=$(now_ms); break; fi
   sleep 0.05
 done
-check "the pool is back to 2 workers, the killed one replaced" test -n "$restored_ms"
+check "the pool is back to 2 workers, the killed one replaced" test -n "$busy" -a -n "$restored_ms"
 wait "$slow_pid" || true
 slow_reply_ms=$(now_ms)
 check "the request whose worker was killed is answered ok" grep -q '"status": "ok"' "$log_dir/worker-slow.jsonl"

@@ -27,19 +27,9 @@ cap_s=${TLQR_CAP_S:-10}
 overload=${TLQR_OVERLOAD:-3}
 soak_clients=24
 mkdir -p "$log_dir"
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for p in "${pids[@]}"; do
-    for _ in $(seq 1 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$p" 2>/dev/null || true
-    wait "$p" 2>/dev/null || true
-  done
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+STOP_WAIT_S=10
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/support/lib.sh"
+tlqr_stop_on_exit
 
 "$server" --domain "$domain" --dds-config "$config" --workers 2 --queue-capacity 64 --log-level warn \
   >"$log_dir/server.log" 2>&1 &

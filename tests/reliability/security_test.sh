@@ -23,28 +23,10 @@ done
 bench_s=${bench_s:-2}
 mkdir -p "$log_dir"
 tmp=$(mktemp -d /tmp/tlqr-sec.XXXXXX)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do
-    kill -TERM "$p" 2>/dev/null || true
-  done
-  for p in "${pids[@]}"; do
-    for _ in $(seq 1 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$p" 2>/dev/null || true
-    wait "$p" 2>/dev/null || true
-  done
-  rm -rf "$tmp"  # private keys never outlive the test
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/support/lib.sh"
+on_exit 'rm -rf "$tmp"'  # private keys never outlive the test
+tlqr_stop_on_exit
 
-failures=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1; shift
-  if "$@"; then echo "ok   - $what"; else echo "FAIL - $what"; failures=$((failures + 1)); fi
-}
 field() {
   python3 -c 'import json,sys
 try: print(json.loads(sys.argv[1]).get(sys.argv[2], ""))
