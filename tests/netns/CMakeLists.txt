@@ -20,3 +20,9 @@ foreach(scenario restart faults)
   set_tests_properties(${name} PROPERTIES
     LABELS netns TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endforeach()
+
+# The tuned discovery timings are in every deployment config (no root needed).
+add_test(NAME netns.discovery_configs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_config_test.sh
+          --client $<TARGET_FILE:tlqr_client> --domain 221)
+set_tests_properties(netns.discovery_configs PROPERTIES LABELS "netns;reliability" TIMEOUT 60)

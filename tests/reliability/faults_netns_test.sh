@@ -34,9 +34,9 @@ netns_setup 10.231.27
 netns_add_host srv 10
 netns_add_host cli 21
 cfg="$log_dir/cyclonedds-netns.xml"
-netns_cyclone_config "$cfg" "tlqr-rel-$$"
-# Discovery tuning (see the header); TLQR_DDS_DEFAULTS=1 keeps Cyclone's defaults (to compare).
-[ "${TLQR_DDS_DEFAULTS:-0}" = 1 ] || sed -i 's|<ParticipantIndex>|<SPDPInterval>1s</SPDPInterval><LeaseDuration>4s</LeaseDuration>\n      <ParticipantIndex>|' "$cfg"
+# Discovery tuning (see the header, written by netns_cyclone_config); TLQR_DDS_DEFAULTS=1 keeps
+# Cyclone's defaults (to compare).
+NETNS_DDS_DEFAULTS=${TLQR_DDS_DEFAULTS:-0} netns_cyclone_config "$cfg" "tlqr-rel-$$"
 unset CYCLONEDDS_URI
 source "$here/support/lib.sh"  # check, now_ms (netns.sh owns the trap)
 
