@@ -58,6 +58,7 @@ struct Client::Impl {
   dds::Topic<tlqr_idl_ReplanEvent> event_topic;
   dds::Writer<tlqr_idl_PlanRequest> requests;
   dds::Writer<tlqr_idl_TrackingReport> reports;
+  std::atomic<bool> report_reader_matched{false};
   std::optional<dds::Reader<tlqr_idl_Plan>> plans;
   std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
   dds::GuardCondition stop;
@@ -250,6 +251,12 @@ std::optional<dds::PlanMessage> Client::LatestPlan() const {
 
 void Client::Report(dds::TrackingReport report) {
   report.client_id = impl_->id;
+  // A reliable volatile writer drops what it writes while no reader matches it: right after the
+  // first plan the monitor's report reader can still be in discovery (seen under load). Wait
+  // for it once, bounded, so that the first reports of a run are not lost.
+  if (!impl_->report_reader_matched) {
+    impl_->report_reader_matched = impl_->reports.WaitForReaders(1, std::chrono::milliseconds(2000));
+  }
   impl_->reports.Write(dds::TrackingSample(report).get());
 }
 

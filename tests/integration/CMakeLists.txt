@@ -3,6 +3,7 @@
 add_executable(service_integration_test service_test.cpp)
 target_link_libraries(service_integration_test PRIVATE tlqr_client_lib nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main tlqr_warnings)
+target_include_directories(service_integration_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(service_integration_test PRIVATE
   TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>" TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
 add_dependencies(service_integration_test tlqr_server tlqr_client)

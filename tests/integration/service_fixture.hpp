@@ -10,6 +10,7 @@
 
 #include "client.hpp"
 #include "process.hpp"
+#include "scenarios.hpp"
 
 namespace tlqr::testing {
 
@@ -56,15 +57,7 @@ class Service : public ::testing::Test {
     return r;
   }
 
-  static Request Paper() {
-    Request r;
-    r.model = "car";
-    r.start = {-1.5, 0.5, 0};
-    r.goal = {-0.5, 1.0, 0};
-    r.horizon = 20;
-    r.dt = 0.7;
-    return r;
-  }
+  static Request Paper() { return testing::PaperRequest(); }
 
   std::vector<std::string> ClientArgs(std::vector<std::string> args) const {
     args.insert(args.begin(), TLQR_CLIENT_EXE);

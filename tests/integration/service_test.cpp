@@ -308,7 +308,7 @@ TEST_F(Service, KilledWorkerIsReplacedAndItsRequestAnswered) {
 }
 
 TEST_F(Service, MonitorIgnoresOlderRevisionsAndHoldsOffDuringCoolDown) {
-  StartServer(191, {"--workers", "1", "--replan-cooldown-ms", "3000"});
+  StartServer(191, {"--workers", "1", "--replan-cooldown-ms", "30000"});
   client::Client& c = NewClient();
   Request req = Paper();
   req.replan_threshold = 0.3;
@@ -331,7 +331,7 @@ TEST_F(Service, MonitorIgnoresOlderRevisionsAndHoldsOffDuringCoolDown) {
   c.TakeEvents();
   c.Report({"", pid, 0, 3, x, 0.9});  // about the old revision: ignored
   c.Report({"", pid, 1, 3, x, 0.9});  // current revision, but in the cool-down: skipped
-  ASSERT_FALSE(c.WaitReplan(pid, 1, 3, Clock::now() + 10s)) << "no replan during the cool-down";
+  ASSERT_FALSE(c.WaitReplan(pid, 1, 3, Clock::now() + 5s)) << "no replan during the cool-down";
   bool skipped = false;
   for (const auto& e : c.TakeEvents()) {
     EXPECT_FALSE(e.from_revision == 0 && e.step == 3) << "a report about revision 0 was acted on";

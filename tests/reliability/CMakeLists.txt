@@ -9,7 +9,7 @@ endif()
 
 # What the DDS tests share: child processes by pid, the reference request, a plan spy.
 add_library(tlqr_reliability_support STATIC support/process.cpp support/harness.cpp)
-target_include_directories(tlqr_reliability_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tlqr_reliability_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(tlqr_reliability_support PUBLIC tlqr_client_lib tlqr_dds tlqr_core
                       PRIVATE tlqr_warnings)
 

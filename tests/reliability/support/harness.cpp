@@ -10,6 +10,7 @@
 #include "dds/mapping.hpp"
 #include "dds/qos.hpp"
 #include "dds/topics.hpp"
+#include "scenarios.hpp"
 #include "dds/waitset.hpp"
 #include "optimizer/problem.hpp"
 
@@ -31,12 +32,7 @@ std::vector<std::string> TestEnv::ServerArgv(const std::vector<std::string>& ext
 }
 
 Request PaperRequest() {
-  Request r;
-  r.model = "car";
-  r.start = {-1.5, 0.5, 0.0};
-  r.goal = {-0.5, 1.0, 0.0};
-  r.horizon = 20;
-  r.dt = 0.7;
+  Request r = testing::PaperRequest();
   r.obstacles = {Obstacle{{-1.0, 0.75}, 0.1}};
   r.deadline_ms = 5000;
   return r;
