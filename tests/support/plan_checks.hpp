@@ -35,11 +35,13 @@ inline void ExpectPlanConsistent(const PlanningProblem& p, const Plan& plan,
     const auto x = plan.nominal.states.col(t);
     EXPECT_TRUE((x.array() >= p.x_min.array() - 1e-8).all()) << "x_min at " << t;
     EXPECT_TRUE((x.array() <= p.x_max.array() + 1e-8).all()) << "x_max at " << t;
-    for (const CircleObstacle& o : p.obstacles)
+    for (const CircleObstacle& o : p.obstacles) {
       EXPECT_GE(std::hypot(x(0) - o.cx, x(1) - o.cy), o.radius - 1e-8) << "obstacle at " << t;
+    }
   }
-  if (p.terminal_equality)
+  if (p.terminal_equality) {
     EXPECT_LE((plan.nominal.states.col(p.K) - p.xg).cwiseAbs().maxCoeff(), tol);
+  }
   if (plan.ok() && with_gains) {
     ASSERT_EQ(static_cast<int>(plan.gains.size()), p.K);
     for (const auto& L : plan.gains) {

@@ -89,7 +89,7 @@ TEST_P(ValidationRule, NamesTheFieldAndTheFix) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryRule, ValidationRule, ::testing::ValuesIn(kRules),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& rule_info) { return std::string(rule_info.param.name); });
 
 TEST(Validation, ValidRequestsPass) {
   Request r = testing::PaperRequest();
