@@ -55,7 +55,10 @@ struct Server::Impl {
         pool(std::make_unique<WorkerPool>(config.pool)),
         participant(config.dds),
         request_topic(participant), plan_topic(participant), status_topic(participant),
-        plans(participant, plan_topic, dds::qos::PlanWriter()),
+        // Deep enough for every reply that can be unacknowledged per client: all queued,
+        // all being solved, and a margin for busy replies (qos.hpp).
+        plans(participant, plan_topic,
+              dds::qos::PlanWriter(pool->capacity() + 2 * pool->workers() + 64)),
         status(participant, status_topic, dds::qos::ServerStatus()),
         stop(participant),
         cache(config.cache_entries, config.cache_bytes) {

@@ -2,6 +2,8 @@
 
 #include "dds/error.hpp"
 
+#include <algorithm>
+
 namespace tlqr::dds {
 
 namespace {
@@ -40,6 +42,11 @@ Qos& Qos::ResourceLimits(int max_samples, int max_instances, int max_samples_per
   dds_qset_resource_limits(qos_.get(), max_samples, max_instances, max_samples_per_instance);
   return *this;
 }
+Qos& Qos::DurabilityHistory(int depth) {
+  dds_qset_durability_service(qos_.get(), 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  return *this;
+}
 Qos& Qos::Lease(std::chrono::milliseconds lease) {
   dds_qset_liveliness(qos_.get(), DDS_LIVELINESS_AUTOMATIC, Ms(lease));
   return *this;
@@ -48,7 +55,11 @@ Qos& Qos::Lease(std::chrono::milliseconds lease) {
 namespace qos {
 Qos RequestWriter() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 Qos RequestReader() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
-Qos PlanWriter() { return std::move(Qos().Reliable().TransientLocal().KeepLast(1)); }
+Qos PlanWriter(int depth) {
+  depth = std::max(depth, kPlanDepth);
+  return std::move(Qos().Reliable().TransientLocal().KeepLast(depth).DurabilityHistory(1).ResourceLimits(
+      DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, depth));
+}
 Qos PlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll()); }
 Qos Tracking() { return std::move(Qos().Reliable().Volatile().KeepLast(8)); }
 Qos ReplanEvent() { return std::move(Qos().Reliable().Volatile().KeepLast(16)); }

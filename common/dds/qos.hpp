@@ -31,6 +31,9 @@ class Qos {
   Qos& ResourceLimits(int max_samples, int max_instances, int max_samples_per_instance);
   /// Automatic liveliness with this lease (how fast a dead peer is noticed).
   Qos& Lease(std::chrono::milliseconds lease);
+  /// What a transient-local writer keeps for late joiners once every reader acknowledged
+  /// it: the last `depth` samples per instance (the history above bounds the unacknowledged).
+  Qos& DurabilityHistory(int depth);
 
   const dds_qos_t* get() const { return qos_.get(); }
 
@@ -42,20 +45,28 @@ class Qos {
 ///
 /// | topic               | reliability | durability      | history              |
 /// | tlqr/plan_request   | reliable    | volatile        | keep all             |
-/// | tlqr/plan           | reliable    | transient-local | keep last 1 / client (writer), keep all (reader) |
+/// | tlqr/plan           | reliable    | transient-local | writer keep last kPlanDepth / client, 1 kept for late joiners; reader keep all |
 /// | tlqr/tracking       | reliable    | volatile        | keep last 8 / client |
 /// | tlqr/replan_event   | reliable    | volatile        | keep last 16 / client|
 /// | tlqr/server_status  | reliable    | transient-local | keep last 1 / server |
 ///
 /// Requests: keep-all so that concurrent requests of one client (same key) are never
 /// replaced; volatile because a request is only meaningful to servers that are up (clients
-/// retry with the same request id). Plans: the reply must arrive (reliable), and a client
-/// that (re)joins reads its latest plan at once (transient-local, depth 1 per client id);
-/// readers keep all so that a burst of replies to one client is not collapsed.
+/// retry with the same request id). Plans: the reply must arrive (reliable) even when a
+/// client has many requests in flight and packets are lost: the writer history holds up to
+/// `depth` unacknowledged plans per client id (a keep-last writer drops an unacknowledged
+/// sample when a newer one of the same key needs its place, and it is never retransmitted),
+/// so `depth` must cover what can be outstanding per client (the server passes its queue
+/// capacity plus its solver slots plus a margin; at least kPlanDepth). Once acknowledged,
+/// only the latest plan per client id is kept (durability service history 1), so a client
+/// that (re)joins reads its latest plan at once and memory does not grow with the depth.
+/// Readers keep all so that a burst of replies to one client is not collapsed.
 namespace qos {
+/// Smallest plan writer depth (per client id).
+inline constexpr int kPlanDepth = 256;
 Qos RequestWriter();
 Qos RequestReader();
-Qos PlanWriter();
+Qos PlanWriter(int depth = kPlanDepth);
 Qos PlanReader();
 Qos Tracking();
 Qos ReplanEvent();

@@ -64,3 +64,12 @@ add_test(NAME reliability.load_soak
           --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.load_soak PROPERTIES
   LABELS "reliability;slow" TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "TLQR_SOAK_S=${TLQR_SOAK_S}")
+
+# Replies under 20 % packet loss with many requests in flight per client (Cyclone's own
+# transmit loss on loopback: no root needed).
+add_test(NAME reliability.burst_loss
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/burst_loss_test.sh
+          --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
+          --config ${rel_config} --domain 222 --log-dir ${rel_logs}/burst_loss
+          --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
+set_tests_properties(reliability.burst_loss PROPERTIES LABELS reliability TIMEOUT 120)

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Not a ctest test (it fails until the plan writer keeps more than one sample per client):
+# The namespace-host variant of reliability.burst_loss (fixed: the plan writer now keeps every
+# unacknowledged reply per client; this script is kept to reproduce on real veth links):
 # one client with many requests outstanding, 20 % packet loss on namespace hosts, no resends.
-# The plan writer is reliable KEEP_LAST(1) per client id (common/dds/qos.cpp PlanWriter), so a
-# reply not yet acknowledged is replaced by the next reply to the same client and never
-# retransmitted. Measured: 41 of 200 replies never arrived (0 of 3196 on loopback, no loss).
+# With the old plan writer (reliable KEEP_LAST(1) per client id) a reply not yet acknowledged was
+# replaced by the next reply to the same client and never retransmitted: 41 of 200 never arrived.
 #   burst_loss_experiment.sh BUILD_DIR     (root; BUILD_DIR has server/tlqr_server and
 #                                           tests/reliability/load_gen)
 set -euo pipefail
