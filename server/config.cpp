@@ -92,6 +92,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     Section s(root, "server", path);
     s.Get("id", c.server_id);
     s.Get("workers", c.pool.workers);
+    s.Get("fast_threads", c.pool.fast_threads);
     s.Get("queue_capacity", c.pool.queue_capacity);
     s.Get("default_deadline_ms", c.default_deadline_ms);
     s.GetMs("deadline_grace_ms", c.pool.grace);

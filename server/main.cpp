@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", c.dds.domain, "DDS domain id");
   app.add_option("--server-id", c.server_id, "id stamped on plans (default host-pid-start)");
   app.add_option("--workers", c.pool.workers, "solver worker processes (0 = one per core)");
+  app.add_option("--fast-threads", c.pool.fast_threads,
+                 "in-process Riccati solver threads (-1 = as many as workers, 0 = every solve in a worker)");
   app.add_option("--queue-capacity", c.pool.queue_capacity, "waiting requests before `busy`");
   app.add_option("--default-deadline-ms", c.default_deadline_ms, "when a request gives no deadline_ms");
   app.add_option("--deadline-grace-ms", grace_ms, "past a deadline before a stuck worker is killed");

@@ -21,7 +21,8 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
         Item item;
         {
           std::unique_lock lock(mutex_);
-          changed_.wait(lock, [this] { return closed_ || !queue_.empty(); });
+          // An in-process "auto" job may still come over (fallback): stay until none can.
+          changed_.wait(lock, [this] { return !queue_.empty() || WorkersMayExit(); });
           if (queue_.empty()) return;
           item = std::move(queue_.front());
           queue_.pop_front();
@@ -33,27 +34,89 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
           std::lock_guard lock(mutex_);
           --running_;
         }
-        changed_.notify_all();
+        idle_.notify_all();
       }
     });
   }
-  spdlog::info("worker pool: {} solver processes, queue capacity {}", config_.workers,
-               config_.queue_capacity);
+  const int fast = config_.fast_threads < 0 ? config_.workers : config_.fast_threads;
+  for (int i = 0; i < fast; ++i) fast_threads_.emplace_back([this] { FastLoop(); });
+  spdlog::info("worker pool: {} solver processes, {} in-process Riccati threads, queue capacity {}",
+               config_.workers, fast, config_.queue_capacity);
 }
 
 WorkerPool::~WorkerPool() {
   Drain();
+  for (auto& t : fast_threads_) t.join();
   for (auto& t : threads_) t.join();
 }
 
+bool WorkerPool::InProcess(const Request& r) const {
+  if (fast_threads_.empty()) return false;
+  return r.solver == "riccati" || (r.solver == "auto" && config_.planner.auto_solver == "riccati");
+}
+
 bool WorkerPool::Submit(SolveJob job, Done done) {
+  const bool fast = InProcess(job.request);
   {
     std::lock_guard lock(mutex_);
-    if (closed_ || static_cast<int>(queue_.size()) >= config_.queue_capacity) return false;
-    queue_.push_back({std::move(job), std::move(done)});
+    if (closed_ || static_cast<int>(queue_.size() + fast_queue_.size()) >= config_.queue_capacity) {
+      return false;
+    }
+    if (fast) {
+      fast_queue_.push_back({std::move(job), std::move(done)});
+    } else {
+      queue_.push_back({std::move(job), std::move(done)});
+    }
   }
-  changed_.notify_one();
+  (fast ? fast_changed_ : changed_).notify_one();
   return true;
+}
+
+void WorkerPool::FastLoop() {
+  PlannerConfig config = config_.planner;
+  config.ipopt = false;  // an "auto" solve that needs Ipopt goes on to a worker
+  Planner planner(config);
+  while (true) {
+    Item item;
+    {
+      std::unique_lock lock(mutex_);
+      fast_changed_.wait(lock, [this] { return closed_ || !fast_queue_.empty(); });
+      if (fast_queue_.empty()) return;
+      item = std::move(fast_queue_.front());
+      fast_queue_.pop_front();
+      ++running_;
+      ++fast_running_;
+    }
+    Plan plan;
+    bool hand_over = false;
+    if (std::chrono::steady_clock::now() >= item.job.deadline) {
+      plan = Plan::Failure(Status::kTimeout,
+                           "deadline_ms: the request waited in the queue past its deadline; "
+                           "give a larger deadline_ms or retry when the server is less busy");
+    } else {
+      plan = planner.Solve(item.job.request, item.job.deadline);
+      hand_over = planner.NeedsIpopt();
+    }
+    if (!hand_over) {
+      ++solves_;
+      ++fast_solves_;
+      item.done(std::move(plan));
+    }
+    bool wake_workers = hand_over;
+    {
+      std::lock_guard lock(mutex_);
+      wake_workers |= closed_;  // a worker thread may wait for the last in-process job to exit
+      if (hand_over) {
+        // Solved again from scratch by a worker's planner (Riccati, then Ipopt for each
+        // initial guess the Riccati backend did not solve); it already waited, so it goes first.
+        queue_.push_front(std::move(item));
+      }
+      --running_;
+      --fast_running_;
+    }
+    if (wake_workers) changed_.notify_all();
+    idle_.notify_all();
+  }
 }
 
 void WorkerPool::Close() {
@@ -62,17 +125,18 @@ void WorkerPool::Close() {
     closed_ = true;
   }
   changed_.notify_all();
+  fast_changed_.notify_all();
 }
 
 void WorkerPool::Drain() {
   Close();
   std::unique_lock lock(mutex_);
-  changed_.wait(lock, [this] { return queue_.empty() && running_ == 0; });
+  idle_.wait(lock, [this] { return queue_.empty() && fast_queue_.empty() && running_ == 0; });
 }
 
 int WorkerPool::queued() const {
   std::lock_guard lock(mutex_);
-  return static_cast<int>(queue_.size());
+  return static_cast<int>(queue_.size() + fast_queue_.size());
 }
 
 Plan WorkerPool::SolveOne(WorkerProcess& worker, const SolveJob& job) {

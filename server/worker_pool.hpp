@@ -1,7 +1,13 @@
 #pragma once
 /// @file worker_pool.hpp
 /// A bounded job queue served by a pool of solver worker processes (worker.hpp), one
-/// front thread per worker. Submit() never blocks: a full queue is refused at once.
+/// front thread per worker, and by in-process solver threads for the jobs that need only the
+/// Riccati backend (our own thread-safe code; one Planner per thread): no process hop, no
+/// frame encoding, one thread hand-off. Ipopt never runs in this process (Debian's MUMPS is
+/// sequential): a request for Ipopt goes to a worker; an "auto" request for which the Riccati
+/// backend fails on some initial guess (other than by timeout: Planner::NeedsIpopt) goes on to
+/// a worker, which solves it again exactly as it would have (Riccati, then Ipopt there).
+/// Submit() never blocks: a full queue (both kinds of job together) is refused at once.
 
 #include <atomic>
 #include <chrono>
@@ -20,6 +26,7 @@ namespace tlqr::server {
 
 struct PoolConfig {
   int workers = 0;          ///< solver processes; 0 = one per core
+  int fast_threads = -1;    ///< in-process Riccati solver threads; -1 = as many as workers, 0 = none
   int queue_capacity = 64;  ///< jobs waiting (not counting those being solved)
   std::chrono::milliseconds grace{1000};  ///< past a job's deadline before its worker is killed
   std::string exe = "/proc/self/exe";     ///< binary re-executed with --worker
@@ -45,6 +52,11 @@ class WorkerPool {
   void Drain();
 
   int workers() const { return static_cast<int>(threads_.size()); }
+  int fast_threads() const { return static_cast<int>(fast_threads_.size()); }
+  /// Whether this request is solved in-process (see the file comment).
+  bool InProcess(const Request& request) const;
+  /// Jobs solved in-process so far (part of solves()).
+  std::uint64_t fast_solves() const { return fast_solves_.load(); }
   int capacity() const { return config_.queue_capacity; }
   int queued() const;
   int running() const { return running_.load(); }
@@ -57,15 +69,22 @@ class WorkerPool {
     Done done;
   };
   Plan SolveOne(class WorkerProcess& worker, const SolveJob& job);
+  void FastLoop();
+  bool WorkersMayExit() const { return closed_ && queue_.empty() && fast_queue_.empty() && fast_running_ == 0; }
 
   PoolConfig config_;
   mutable std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<Item> queue_;
+  std::condition_variable changed_;       ///< worker threads: a job for them, or closed
+  std::condition_variable fast_changed_;  ///< in-process threads: a job for them, or closed
+  std::condition_variable idle_;          ///< a job finished (Drain)
+  std::deque<Item> queue_;                ///< for the worker processes
+  std::deque<Item> fast_queue_;           ///< for the in-process threads
   bool closed_ = false;
+  int fast_running_ = 0;                  ///< under mutex_
   std::atomic<int> running_{0};
-  std::atomic<std::uint64_t> solves_{0};
+  std::atomic<std::uint64_t> solves_{0}, fast_solves_{0};
   std::vector<std::thread> threads_;
+  std::vector<std::thread> fast_threads_;
 };
 
 }  // namespace tlqr::server

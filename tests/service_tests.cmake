@@ -7,7 +7,10 @@ tlqr_add_gtest(dds_test
 tlqr_add_gtest(server_test
   SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp
           ${_svc}/server/config_test.cpp ${_svc}/server/monitor_test.cpp
+          ${_svc}/server/worker_pool_test.cpp
   LIBS tlqr_server_lib)
 target_compile_definitions(server_test PRIVATE
-  TLQR_SERVER_EXAMPLE_TOML="${_svc}/../server/tlqr_server.example.toml")
+  TLQR_SERVER_EXAMPLE_TOML="${_svc}/../server/tlqr_server.example.toml"
+  TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
+add_dependencies(server_test tlqr_server)
 add_subdirectory(${_svc}/integration ${CMAKE_CURRENT_BINARY_DIR}/integration)

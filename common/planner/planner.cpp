@@ -47,6 +47,7 @@ struct Planner::Impl {
   std::unique_ptr<TrajectoryOptimizer> ipopt = MakeIpoptOptimizer();
   std::unique_ptr<TrajectoryOptimizer> riccati = MakeRiccatiOptimizer();
   long solves = 0;
+  bool needs_ipopt = false;  // see Planner::NeedsIpopt()
 
   // One guess on the requested backend; "auto" falls back to Ipopt when the fast
   // backend does not return a plan (but not on a timeout: the time is gone).
@@ -59,6 +60,10 @@ struct Planner::Impl {
     SolveResult r = first.Solve(problem, guess, options);
     *backend = std::string(first.name());
     if (solver == "auto" && &first != ipopt.get() && r.status != Status::kOk && r.status != Status::kTimeout) {
+      if (!config.ipopt) {
+        needs_ipopt = true;
+        return r;
+      }
       ++solves;
       SolveResult fallback = ipopt->Solve(problem, guess, options);
       fallback.solve_time_ms += r.solve_time_ms;
@@ -80,8 +85,11 @@ Planner::~Planner() = default;
 
 long Planner::solves() const { return impl_->solves; }
 
+bool Planner::NeedsIpopt() const { return impl_->needs_ipopt; }
+
 Plan Planner::Solve(const Request& request, std::optional<Clock::time_point> deadline) {
   const auto t0 = Clock::now();
+  impl_->needs_ipopt = false;
   try {
     StatusMessage valid = ValidateRequest(request);
     if (!valid.ok()) return Plan::Failure(valid.status, std::move(valid.message));
@@ -118,6 +126,7 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
     if (i > 0 && deadline && Clock::now() > *deadline) break;
     std::string backend;
     SolveResult r = SolveOne(request.solver, problem, guesses[i], options, &backend);
+    if (needs_ipopt) break;  // not the answer: the caller solves it elsewhere
     ++tried;
     if (r.status == Status::kOk) {
       if (!best || r.cost < best->cost) {
@@ -129,6 +138,10 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
       first_failure = std::move(r);
       if (!best) best_backend = backend;
     }
+  }
+  if (needs_ipopt) {
+    return Plan::Failure(Status::kInternalError,
+                         "planner: this solve needs the Ipopt fallback, which this planner may not run");
   }
   const SolveResult& chosen = best ? *best : *first_failure;
 

@@ -25,6 +25,9 @@ struct PlannerConfig {
   int max_iterations = 500;           ///< when the request gives none
   double tolerance = 1e-9;
   double default_deadline_ms = 0;     ///< 0 = no deadline unless the request gives one
+  /// false: this planner never runs Ipopt (a server's in-process Riccati threads); an "auto"
+  /// solve that would fall back to Ipopt stops there and NeedsIpopt() says so.
+  bool ipopt = true;
 };
 
 class Planner {
@@ -42,6 +45,10 @@ class Planner {
 
   /// Solves started so far (each initial guess on each backend counts once).
   long solves() const;
+
+  /// After Solve() with config.ipopt false: an "auto" solve needed the Ipopt fallback, so
+  /// the plan returned is not the answer (solve the request where Ipopt may run).
+  bool NeedsIpopt() const;
 
  private:
   struct Impl;

@@ -1,0 +1,172 @@
+// The solver pool (server/worker_pool.hpp): Riccati jobs in-process, Ipopt jobs (and "auto"
+// jobs the Riccati backend does not solve) in worker processes (the real tlqr_server binary),
+// one bounded queue for both, deadlines, drain.
+#include <gtest/gtest.h>
+
+#include <future>
+#include <mutex>
+
+#include "scenarios.hpp"
+#include "worker_pool.hpp"
+
+namespace tlqr::server {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+PoolConfig Config(int workers, int fast, int capacity) {
+  PoolConfig c;
+  c.workers = workers;
+  c.fast_threads = fast;
+  c.queue_capacity = capacity;
+  c.exe = TLQR_SERVER_EXE;
+  return c;
+}
+
+SolveJob Job(Request r, std::chrono::milliseconds budget = 60s) { return {std::move(r), Clock::now() + budget}; }
+
+// Submits and waits for the plan.
+Plan SolveVia(WorkerPool& pool, SolveJob job) {
+  std::promise<Plan> p;
+  auto f = p.get_future();
+  EXPECT_TRUE(pool.Submit(std::move(job), [&p](Plan plan) { p.set_value(std::move(plan)); }));
+  return f.get();
+}
+
+TEST(WorkerPool, RiccatiAndAutoRequestsAreSolvedInProcessLikeTheOfflinePlanner) {
+  WorkerPool pool(Config(1, 1, 8));
+  Request riccati = testing::PaperRequest();
+  riccati.solver = "riccati";
+  const Request automatic = testing::PaperRequest();  // solver "auto", one start
+  EXPECT_TRUE(pool.InProcess(riccati));
+  EXPECT_TRUE(pool.InProcess(automatic));
+  for (const Request& r : {riccati, automatic}) {
+    const Plan offline = Planner().Solve(r);
+    ASSERT_TRUE(offline.ok()) << offline.message;
+    const Plan plan = SolveVia(pool, Job(r));
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    EXPECT_EQ(plan.details.solver, offline.details.solver);
+    EXPECT_NEAR(plan.cost, offline.cost, 1e-9 * offline.cost);
+    EXPECT_LT((plan.nominal.controls - offline.nominal.controls).cwiseAbs().maxCoeff(), 1e-9);
+    ASSERT_EQ(plan.gains.size(), offline.gains.size());
+    EXPECT_LT((plan.gains[0] - offline.gains[0]).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  EXPECT_EQ(pool.fast_solves(), 2u) << "both solved in this process";
+  EXPECT_EQ(pool.solves(), 2u);
+}
+
+TEST(WorkerPool, IpoptRequestsGoToAWorker) {
+  WorkerPool pool(Config(1, 1, 8));
+  Request ipopt = testing::PaperRequest();
+  ipopt.solver = "ipopt";
+  EXPECT_FALSE(pool.InProcess(ipopt));
+  PoolConfig ipopt_default = Config(1, 1, 8);
+  ipopt_default.planner.auto_solver = "ipopt";
+  EXPECT_FALSE(WorkerPool(ipopt_default).InProcess(testing::PaperRequest()));
+  EXPECT_FALSE(WorkerPool(Config(1, 0, 8)).InProcess(testing::PaperRequest())) << "fast_threads 0";
+  const Plan plan = SolveVia(pool, Job(ipopt));
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_EQ(plan.details.solver, "ipopt");
+  EXPECT_NEAR(plan.cost, testing::kPaperZeroGuessCost, 1e-6);
+  EXPECT_EQ(pool.fast_solves(), 0u);
+  EXPECT_EQ(pool.solves(), 1u);
+}
+
+TEST(WorkerPool, AutoRequestTheRiccatiBackendDoesNotSolveFallsBackToIpoptInAWorker) {
+  WorkerPool pool(Config(1, 1, 8));
+  Request r = testing::PaperRequest();
+  r.max_iterations = 2;  // neither backend converges in 2 iterations
+  const Plan offline = Planner().Solve(r);  // what a worker's planner does: Riccati, then Ipopt
+  EXPECT_EQ(offline.details.solver, "ipopt");
+  const Plan plan = SolveVia(pool, Job(r));
+  EXPECT_EQ(plan.status, offline.status) << plan.message;
+  EXPECT_EQ(plan.details.solver, "ipopt");
+  EXPECT_EQ(plan.details.iterations, offline.details.iterations);
+  EXPECT_EQ(pool.fast_solves(), 0u) << "the in-process attempt is not the answer";
+  EXPECT_EQ(pool.solves(), 1u);
+  Request explicit_riccati = r;
+  explicit_riccati.solver = "riccati";  // no fallback: the Riccati status is the answer
+  const Plan own = SolveVia(pool, Job(explicit_riccati));
+  EXPECT_EQ(own.status, Status::kMaxIterations) << own.message;
+  EXPECT_EQ(own.details.solver, "riccati");
+  EXPECT_EQ(pool.fast_solves(), 1u);
+}
+
+TEST(WorkerPool, OneBoundedQueueForInProcessAndWorkerJobs) {
+  WorkerPool pool(Config(1, 1, 2));
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::promise<void> first_running;
+  std::mutex m;
+  std::vector<Status> done;
+  auto record = [&](Plan p) {
+    std::lock_guard lock(m);
+    done.push_back(p.status);
+  };
+  // The in-process thread is held inside the first job's callback.
+  ASSERT_TRUE(pool.Submit(Job(testing::PaperRequest()), [&](Plan p) {
+    record(std::move(p));
+    first_running.set_value();
+    released.wait();
+  }));
+  first_running.get_future().wait();
+  Request ipopt = testing::PaperRequest();
+  ipopt.solver = "ipopt";
+  Request slow_ipopt = ipopt;
+  slow_ipopt.horizon = 200;
+  slow_ipopt.dt = 0.07;
+  ASSERT_TRUE(pool.Submit(Job(slow_ipopt), record));  // the worker takes it (running)
+  // Fill the queue: one in-process job waits (its thread is held), then one for the worker or
+  // a second in-process one; whichever lane, the third waiting job is refused at once.
+  ASSERT_TRUE(pool.Submit(Job(testing::PaperRequest()), record));
+  const auto t0 = Clock::now();
+  int refused = 0;
+  for (int i = 0; i < 3; ++i) refused += !pool.Submit(Job(testing::PaperRequest()), record);
+  refused += !pool.Submit(Job(ipopt), record);
+  EXPECT_LT(Clock::now() - t0, 1s) << "Submit never blocks";
+  EXPECT_GE(refused, 3);
+  EXPECT_LE(pool.queued(), 2);
+  release.set_value();
+  pool.Drain();
+  std::lock_guard lock(m);
+  EXPECT_EQ(static_cast<int>(done.size()), 7 - refused) << "every accepted job answered once";
+  for (Status s : done) EXPECT_EQ(s, Status::kOk);
+}
+
+TEST(WorkerPool, InProcessJobPastItsDeadlineIsATimeout) {
+  WorkerPool pool(Config(1, 1, 8));
+  const Plan plan = SolveVia(pool, Job(testing::PaperRequest(), -1ms));
+  EXPECT_EQ(plan.status, Status::kTimeout);
+  EXPECT_NE(plan.message.find("deadline_ms"), std::string::npos) << plan.message;
+  Request big = testing::PaperRequest();
+  big.horizon = 2000;
+  big.dt = 0.007;
+  const auto t0 = Clock::now();
+  const Plan late = SolveVia(pool, Job(big, 5ms));  // the solve itself runs out of time
+  EXPECT_EQ(late.status, Status::kTimeout) << late.message;
+  EXPECT_LT(Clock::now() - t0, 5s);
+}
+
+TEST(WorkerPool, DrainAnswersEveryQueuedAndRunningJobOfBothKinds) {
+  WorkerPool pool(Config(1, 1, 16));
+  std::mutex m;
+  int answered = 0;
+  Request ipopt = testing::PaperRequest();
+  ipopt.solver = "ipopt";
+  for (int i = 0; i < 6; ++i) {
+    Request r = i % 3 == 2 ? ipopt : testing::PaperRequest();
+    r.goal[1] += 0.01 * i;
+    ASSERT_TRUE(pool.Submit(Job(r), [&](Plan p) {
+      EXPECT_TRUE(p.ok()) << p.message;
+      std::lock_guard lock(m);
+      ++answered;
+    }));
+  }
+  pool.Drain();
+  EXPECT_EQ(answered, 6);
+  EXPECT_FALSE(pool.Submit(Job(testing::PaperRequest()), [](Plan) {})) << "closed after Drain";
+}
+
+}  // namespace
+}  // namespace tlqr::server
