@@ -18,6 +18,53 @@ namespace {
 template <class T>
 concept HasFields = requires(T& t) { T::VisitFields(t, [](const char*, auto&) {}); };
 
+/// Where an Encoder writes: a string, or a running hash (RequestDigest).
+class Digest {
+ public:
+  void append(const char* data, std::size_t n) {
+    std::size_t i = 0;
+    for (; fill_ == 0 && i + 8 <= n; i += 8) {  // whole words
+      std::memcpy(&tail_, data + i, 8);
+      Word();
+    }
+    for (; i < n; ++i) {
+      tail_ |= static_cast<std::uint64_t>(static_cast<unsigned char>(data[i])) << (8 * fill_);
+      if (++fill_ == 8) Word();
+    }
+  }
+  void append(const std::string& s) { append(s.data(), s.size()); }
+  std::string Finish() {
+    const std::uint64_t length = bytes_ + fill_;
+    if (fill_ > 0) Word();
+    Mix(a_, length);
+    Mix(b_, ~length);
+    std::uint64_t out[2] = {Avalanche(a_ ^ Avalanche(b_)), Avalanche(b_ + 0x9e3779b97f4a7c15ULL * a_)};
+    return std::string(reinterpret_cast<const char*>(out), sizeof out);
+  }
+
+ private:
+  static std::uint64_t Rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+  static std::uint64_t Avalanche(std::uint64_t x) {  // splitmix64 finalizer
+    x ^= x >> 30;
+    x *= 0xbf58476d1ce4e5b9ULL;
+    x ^= x >> 27;
+    x *= 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  }
+  static void Mix(std::uint64_t& h, std::uint64_t w) { h = Rotl(h ^ (w * 0x87c37b91114253d5ULL), 31) * 0x4cf5ad432745937fULL; }
+  void Word() {
+    Mix(a_, tail_);
+    Mix(b_, Rotl(tail_, 17) ^ 0xff51afd7ed558ccdULL);
+    b_ += a_;
+    bytes_ += 8;
+    tail_ = 0;
+    fill_ = 0;
+  }
+  std::uint64_t a_ = 0x243f6a8885a308d3ULL, b_ = 0x13198a2e03707344ULL, tail_ = 0, bytes_ = 0;
+  int fill_ = 0;
+};
+
+template <class Out = std::string>
 class Encoder {
  public:
   template <class T>
@@ -66,10 +113,10 @@ class Encoder {
   void Raw(const T& v) {
     out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  std::string take() { return std::move(out_); }
+  Out take() { return std::move(out_); }
 
  private:
-  std::string out_;
+  Out out_;
 };
 
 class Decoder {
@@ -203,9 +250,15 @@ void ExpectTag(Decoder& d, std::uint8_t tag) {
 }  // namespace
 
 std::string EncodeRequest(const Request& request) {
-  Encoder e;
+  Encoder<> e;
   e.Put(request);
   return e.take();
+}
+
+std::string RequestDigest(const Request& request) {
+  Encoder<Digest> e;
+  e.Put(request);
+  return e.take().Finish();
 }
 
 Request DecodeRequest(std::string_view bytes) {
@@ -217,7 +270,7 @@ Request DecodeRequest(std::string_view bytes) {
 }
 
 std::string EncodePlan(const Plan& plan) {
-  Encoder e;
+  Encoder<> e;
   e.Raw(kPlanTag);
   VisitPlan(plan, e);
   return e.take();
@@ -233,7 +286,7 @@ Plan DecodePlan(std::string_view bytes) {
 }
 
 std::string EncodeJob(const SolveJob& job) {
-  Encoder e;
+  Encoder<> e;
   e.Raw(kJobTag);
   e.Raw(static_cast<std::int64_t>(job.deadline.time_since_epoch().count()));
   e.Put(job.request);

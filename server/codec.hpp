@@ -26,6 +26,9 @@ class CodecError : public std::runtime_error {
 inline constexpr std::uint32_t kMaxFrameBytes = 64u << 20;
 
 std::string EncodeRequest(const Request& request);
+/// A 128-bit hash (16 bytes) of EncodeRequest(request), computed without building it:
+/// equal requests, equal digests; the idempotency cache compares these.
+std::string RequestDigest(const Request& request);
 /// @throws CodecError
 Request DecodeRequest(std::string_view bytes);
 

@@ -30,7 +30,8 @@ class RequestCache {
   /// `max_entries` answered replies are kept (and about `max_bytes` of plan data).
   RequestCache(std::size_t max_entries, std::size_t max_bytes);
 
-  /// `content` is a canonical encoding of the request (equal requests, equal bytes).
+  /// `content` identifies the request's content (equal requests, equal bytes): the server
+  /// passes RequestDigest() (16 bytes), so an entry stays small whatever the request holds.
   Lookup Begin(const std::string& client_id, const std::string& request_id,
                const std::string& content, std::shared_ptr<const dds::PlanMessage>& reply);
 

@@ -84,7 +84,9 @@ struct Server::Impl {
                   m.plan.plan_id);
   }
 
-  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep) {
+  /// `echo`: the reply carries the request (for replanning: only requests that passed
+  /// validation and were solved, so a reply's size stays bounded whatever a request holds).
+  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep, bool echo = false) {
     if (plan.status == Status::kBusy) ++busy_total;
     plan.plan_id = NewPlanId();
     plan.revision = 0;
@@ -96,8 +98,10 @@ struct Server::Impl {
     reply->replan_threshold = m.request.replan_threshold.value_or(config.monitor.default_threshold);
     reply->server_id = config.server_id;
     reply->solves_total = pool->solves();
-    reply->request = m.request;
-    reply->request.warm_start.reset();
+    if (echo) {
+      reply->request = m.request;
+      reply->request.warm_start.reset();
+    }
     if (keep != Keep::kBypass &&
         !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
@@ -125,7 +129,7 @@ struct Server::Impl {
                       Keep::kBypass);
     }
     std::shared_ptr<const dds::PlanMessage> cached;
-    switch (cache.Begin(m->client_id, m->request_id, EncodeRequest(m->request), cached)) {
+    switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached)) {
       case RequestCache::Lookup::kPending:
         return;  // the reply to the first copy answers this retry too
       case RequestCache::Lookup::kAnswered:
@@ -154,7 +158,7 @@ struct Server::Impl {
                     plan.details.solve_time_ms);
       const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
       try {
-        Reply(*m, std::move(plan), keep);
+        Reply(*m, std::move(plan), keep, /*echo=*/true);
       } catch (const std::exception& e) {
         spdlog::error("reply to {}/{} failed: {}", m->client_id, m->request_id, e.what());
       }

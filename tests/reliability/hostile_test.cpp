@@ -318,6 +318,25 @@ TEST_P(Malformed, GetsItsStatusAndAMessageNamingTheField) {
   }
   EXPECT_EQ(m.client_id, "attacker");
   EXPECT_EQ(m.plan.nominal.states.size(), 0) << "a refused request carries no trajectory";
+  if (m.plan.status == Status::kInvalidRequest) {
+    EXPECT_TRUE(m.request.model.empty() && m.request.start.empty() && m.request.horizon == 0)
+        << "an invalid request is not echoed in its reply (bounded reply size)";
+  }
+}
+
+// A request of 32 MiB of numbers (a sample far beyond anything valid): refused with
+// invalid_request, a small reply (the request is not echoed), and the server keeps serving.
+TEST(Hostile, HugeRequestIsRefusedWithASmallReplyAndTheServerKeepsServing) {
+  Request r = PaperRequest();
+  r.start.assign(std::size_t{4} << 20, 0.5);
+  const dds::PlanMessage m = Ask(r);
+  EXPECT_EQ(m.plan.status, Status::kInvalidRequest) << m.plan.message.substr(0, 300);
+  EXPECT_EQ(m.plan.message.rfind("start", 0), 0u) << m.plan.message.substr(0, 300);
+  EXPECT_LT(m.plan.message.size(), 1000u);
+  EXPECT_TRUE(m.request.start.empty()) << "the reply carries no copy of the request";
+  const dds::PlanMessage good = Ask(PaperRequest());
+  EXPECT_EQ(good.plan.status, Status::kOk) << good.plan.message;
+  EXPECT_EQ(good.request.horizon, PaperRequest().horizon) << "a solved request is echoed (replanning)";
 }
 
 // An infeasible plan carries the last iterate (states, controls) but no gains; the client

@@ -110,3 +110,44 @@ TEST(Codec, ReadTimesOutWhenNothingComes) {
 
 }  // namespace
 }  // namespace tlqr::server
+
+namespace tlqr::server {
+namespace {
+
+// The idempotency cache compares digests instead of whole encodings.
+TEST(RequestDigest, EqualRequestsEqualDigestsAndAnyChangeChangesIt) {
+  Request a;
+  a.model = "car";
+  a.start = {-1.5, 0.5, 0};
+  a.goal = {-0.5, 1, 0};
+  a.horizon = 20;
+  const std::string d = RequestDigest(a);
+  EXPECT_EQ(d.size(), 16u);
+  Request b = a;
+  EXPECT_EQ(RequestDigest(b), d);
+  std::vector<std::string> seen{d};
+  auto differs = [&](const char* what, auto change) {
+    Request c = a;
+    change(c);
+    const std::string dc = RequestDigest(c);
+    for (const auto& s : seen) EXPECT_NE(dc, s) << what;
+    seen.push_back(dc);
+  };
+  differs("start", [](Request& r) { r.start[2] = 1e-300; });
+  differs("horizon", [](Request& r) { r.horizon = 21; });
+  differs("model", [](Request& r) { r.model = "cat"; });
+  differs("solver", [](Request& r) { r.solver = "ipopt"; });
+  differs("deadline", [](Request& r) { r.deadline_ms = 5; });
+  differs("an extra zero", [](Request& r) { r.start.push_back(0); });
+  differs("warm start", [](Request& r) { r.warm_start = WarmStart{}; });
+  // A long request (many whole words and a tail) against its one-number change.
+  Request big = a;
+  big.start.assign(100001, 0.25);
+  Request big2 = big;
+  big2.start[77777] = 0.2500000000000001;
+  EXPECT_NE(RequestDigest(big), RequestDigest(big2));
+  EXPECT_EQ(RequestDigest(big), RequestDigest(Request(big)));
+}
+
+}  // namespace
+}  // namespace tlqr::server
