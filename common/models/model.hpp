@@ -53,6 +53,19 @@ class Model {
   virtual void WeightedHessian(double dt, const VecRef& x, const VecRef& u,
                                const VecRef& lambda,
                                Eigen::Ref<Eigen::MatrixXd> H) const = 0;
+
+  /// The same three functions on contiguous arrays, for solvers' inner loops (no Eigen::Ref,
+  /// fixed sizes inside the model): x (nx), u (nu), lambda (nx), next (nx); A (nx x nx),
+  /// B (nx x nu) and H ((nx+nu) x (nx+nu)) column-major without padding. The defaults map
+  /// the arrays and call the functions above; the registered models override them.
+  virtual void StepRaw(double dt, const double* x, const double* u, double* next) const;
+  virtual void JacobiansRaw(double dt, const double* x, const double* u, double* A,
+                            double* B) const;
+  virtual void WeightedHessianRaw(double dt, const double* x, const double* u,
+                                  const double* lambda, double* H) const;
+  /// JacobiansRaw and WeightedHessianRaw at the same point in one call (shared terms).
+  virtual void DerivativesRaw(double dt, const double* x, const double* u,
+                              const double* lambda, double* A, double* B, double* H) const;
 };
 
 /// Builds a model with the given parameters (missing ones take their defaults).

@@ -67,3 +67,33 @@ std::unique_ptr<Model> MakeModel(std::string_view name,
 }
 
 }  // namespace tlqr
+
+namespace tlqr {
+
+using CMap = Eigen::Map<const Eigen::VectorXd>;
+
+void Model::StepRaw(double dt, const double* x, const double* u, double* next) const {
+  Eigen::Map<Eigen::VectorXd> n(next, nx());
+  Step(dt, CMap(x, nx()), CMap(u, nu()), n);
+}
+
+void Model::JacobiansRaw(double dt, const double* x, const double* u, double* A,
+                         double* B) const {
+  Eigen::Map<Eigen::MatrixXd> a(A, nx(), nx()), b(B, nx(), nu());
+  Jacobians(dt, CMap(x, nx()), CMap(u, nu()), a, b);
+}
+
+void Model::WeightedHessianRaw(double dt, const double* x, const double* u,
+                               const double* lambda, double* H) const {
+  const int n = nx() + nu();
+  Eigen::Map<Eigen::MatrixXd> h(H, n, n);
+  WeightedHessian(dt, CMap(x, nx()), CMap(u, nu()), CMap(lambda, nx()), h);
+}
+
+void Model::DerivativesRaw(double dt, const double* x, const double* u, const double* lambda,
+                           double* A, double* B, double* H) const {
+  JacobiansRaw(dt, x, u, A, B);
+  WeightedHessianRaw(dt, x, u, lambda, H);
+}
+
+}  // namespace tlqr

@@ -12,13 +12,62 @@ class UnicycleModel final : public Model {
 
   void Step(double dt, const VecRef& x, const VecRef& u,
             Eigen::Ref<Eigen::VectorXd> next) const override {
+    StepT(dt, x, u, next);
+  }
+  void Jacobians(double dt, const VecRef& x, const VecRef& u, Eigen::Ref<Eigen::MatrixXd> A,
+                 Eigen::Ref<Eigen::MatrixXd> B) const override {
+    JacobiansT(dt, x, u, A, B);
+  }
+  void WeightedHessian(double dt, const VecRef& x, const VecRef& u, const VecRef& lambda,
+                       Eigen::Ref<Eigen::MatrixXd> H) const override {
+    WeightedHessianT(dt, x, u, lambda, H);
+  }
+  void StepRaw(double dt, const double* x, const double* u, double* next) const override {
+    Eigen::Map<Eigen::Vector3d> n(next);
+    StepT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u), n);
+  }
+  void JacobiansRaw(double dt, const double* x, const double* u, double* A,
+                    double* B) const override {
+    Eigen::Map<Eigen::Matrix3d> a(A);
+    Eigen::Map<Eigen::Matrix<double, 3, 2>> b(B);
+    JacobiansT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u), a, b);
+  }
+  void WeightedHessianRaw(double dt, const double* x, const double* u, const double* lambda,
+                          double* H) const override {
+    Eigen::Map<Eigen::Matrix<double, 5, 5>> h(H);
+    WeightedHessianT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u),
+                     Eigen::Map<const Eigen::Vector3d>(lambda), h);
+  }
+
+  void DerivativesRaw(double dt, const double* x, const double* u, const double* lambda,
+                      double* A, double* B, double* H) const override {
+    // The same entries as JacobiansT and WeightedHessianT, one sine and cosine.
+    const double c = std::cos(x[2]), s = std::sin(x[2]);
+    Eigen::Map<Eigen::Matrix3d> a(A);
+    Eigen::Map<Eigen::Matrix<double, 3, 2>> b(B);
+    Eigen::Map<Eigen::Matrix<double, 5, 5>> h(H);
+    a.setIdentity();
+    a(0, 2) = -dt * u[0] * s;
+    a(1, 2) = dt * u[0] * c;
+    b.setZero();
+    b(0, 0) = dt * c;
+    b(1, 0) = dt * s;
+    b(2, 1) = dt;
+    h.setZero();
+    h(2, 2) = -dt * u[0] * (lambda[0] * c + lambda[1] * s);
+    h(2, 3) = h(3, 2) = dt * (-lambda[0] * s + lambda[1] * c);
+  }
+
+ private:
+  template <class X, class U, class N>
+  static void StepT(double dt, const X& x, const U& u, N& next) {
     next(0) = x(0) + dt * u(0) * std::cos(x(2));
     next(1) = x(1) + dt * u(0) * std::sin(x(2));
     next(2) = x(2) + dt * u(1);
   }
 
-  void Jacobians(double dt, const VecRef& x, const VecRef& u, Eigen::Ref<Eigen::MatrixXd> A,
-                 Eigen::Ref<Eigen::MatrixXd> B) const override {
+  template <class X, class U, class MA, class MB>
+  static void JacobiansT(double dt, const X& x, const U& u, MA& A, MB& B) {
     const double c = std::cos(x(2)), s = std::sin(x(2));
     A.setIdentity();
     A(0, 2) = -dt * u(0) * s;
@@ -30,8 +79,8 @@ class UnicycleModel final : public Model {
   }
 
   // Variables z = (px, py, theta, v, omega).
-  void WeightedHessian(double dt, const VecRef& x, const VecRef& u, const VecRef& lambda,
-                       Eigen::Ref<Eigen::MatrixXd> H) const override {
+  template <class X, class U, class Lam, class MH>
+  static void WeightedHessianT(double dt, const X& x, const U& u, const Lam& lambda, MH& H) {
     const double c = std::cos(x(2)), s = std::sin(x(2));
     H.setZero();
     H(2, 2) = -dt * u(0) * (lambda(0) * c + lambda(1) * s);

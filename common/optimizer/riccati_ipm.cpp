@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -86,6 +88,7 @@ void RiccatiIpm<NX, NU>::Setup(const PlanningProblem& p) {
   model_ = p.model.get();
   dt_ = p.dt;
   terminal_ = p.terminal_equality;
+  kkt_.terminal = terminal_;  // before the first factorization
   x0_ = p.x0, xg_ = p.xg, xlo_ = p.x_min, xhi_ = p.x_max, ulo_ = p.u_min, uhi_ = p.u_max;
   xb_ = p.has_state_bounds();
   if (!xb_) {  // state-bound multipliers stay 0 (the loops over them are skipped)
@@ -113,7 +116,9 @@ void RiccatiIpm<NX, NU>::InitPrimal(const InitialGuess& guess, bool warm) {
     gmax = std::max(gmax, 2 * tmpu_.template lpNorm<Eigen::Infinity>());
     tmpx_ = g.states.col(t + 1) - xg_;
     tmpx2_.noalias() = (t + 1 < K_ ? Q_ : Qf_) * tmpx_;
-    gmax = std::max(gmax, 2 * tmpx2_.template lpNorm<Eigen::Infinity>());
+    // A terminal equality fixes x_K: Ipopt makes it a parameter, without a gradient.
+    if (!(terminal_ && t + 1 == K_))
+      gmax = std::max(gmax, 2 * tmpx2_.template lpNorm<Eigen::Infinity>());
     for (int i = 0; i < nu_; ++i) cur_.u[t](i) = Push(g.controls(i, t), ulo_(i), uhi_(i), k);
     for (int i = 0; i < nx_; ++i)
       cur_.x[t + 1](i) = Push(g.states(i, t + 1), xlo_(i), xhi_(i), k);
@@ -134,6 +139,7 @@ void RiccatiIpm<NX, NU>::InitPrimal(const InitialGuess& guess, bool warm) {
 // given lam, bound multipliers from the stationarity of the Lagrangian in u and x.
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::InitDuals(const InitialGuess& guess, bool warm) {
+  hess_fresh_ = false;  // lam changes here
   for (int t = 0; t < K_; ++t) SetBoundDuals(ulo_, uhi_, 1.0, cur_.zul[t], cur_.zuu[t]);
   for (int t = 1; t <= K_; ++t) SetBoundDuals(xlo_, xhi_, 1.0, cur_.zxl[t], cur_.zxu[t]);
   cur_.v.setOnes();
@@ -198,6 +204,8 @@ void RiccatiIpm<NX, NU>::UpdateBarrier() {
 
 template <int NX, int NU>
 RiccatiCode RiccatiIpm<NX, NU>::MainLoop() {
+  static const bool trace = std::getenv("TLQR_RICCATI_TRACE") != nullptr;
+  if (trace) std::fprintf(stderr, "obj_scale %g\n", obj_scale_);
   for (;;) {
     ComputeErrors(cur_, vcur_, mu_, err_);
     err_mu_ = mu_;
@@ -213,6 +221,11 @@ RiccatiCode RiccatiIpm<NX, NU>::MainLoop() {
       if (DeadlinePassed()) return RiccatiCode::kTimeout;
       return err_.primal > 1e-6 ? RiccatiCode::kLocalInfeasibility
                                 : RiccatiCode::kLineSearchFailed;
+    }
+    if (trace) {
+      std::fprintf(stderr, "%4d %14.7e %8.2e %8.2e %5.1f %5.1f %8.2e %8.2e %d\n", iterations_,
+                   vcur_.cost, err_.primal, err_.dual / obj_scale_, std::log10(mu_),
+                   delta_w_ > 0 ? std::log10(delta_w_) : -99.0, alpha_du_, alpha_pr_, ls_count_);
     }
     if (accepted_from_trial_) {
       std::swap(cur_, trial_);

@@ -14,6 +14,9 @@
 ///  - filter line search with second-order corrections, a soft restoration and a
 ///    feasibility restoration whose failure reports local infeasibility.
 /// Workspaces are sized per (K, nx, nu, obstacles) and reused: no allocation after setup.
+/// Diagnostics: with TLQR_RICCATI_TRACE set in the environment every iteration prints one
+/// line to stderr in Ipopt's column order (iter, objective, inf_pr, inf_du, lg(mu),
+/// lg(delta_w) of the step, alpha_du, alpha_pr, trials): compare with Ipopt's print_level 5.
 
 #include <Eigen/Core>
 #include <string>
@@ -158,9 +161,12 @@ class RiccatiIpm final : public RiccatiIpmBase {
   double delta_w_ = 0, delta_w_last_ = 0, delta_c_ = 0, resto_zeta_ = 0;
   double ref_phi_ = 0, ref_theta_ = 0, ref_gd_ = 0;
   int soft_resto_iters_ = 0, filter_rejects_ = 0, filter_resets_ = 0, iterations_ = 0;
-  int resto_steps_ = 0;
+  int resto_steps_ = 0, ls_count_ = 0;
+  double alpha_pr_ = 0, alpha_du_ = 0;  // last accepted step sizes (trace)
   bool tiny_step_ = false, in_soft_resto_ = false, last_rejection_filter_ = false;
   bool accepted_from_trial_ = true;
+  // kkt_.H holds the model Hessian at (cur_.x, cur_.u, cur_.lam) from EvalDerivatives.
+  bool hess_fresh_ = false;
 };
 
 }  // namespace tlqr::internal

@@ -13,7 +13,7 @@ template <int NX, int NU>
 void RiccatiIpm<NX, NU>::EvalValues(const Iterate& it, Values& v) {
   double cost = 0, bar = 0, theta = 0;
   for (int t = 0; t < K_; ++t) {
-    model_->Step(dt_, it.x[t], it.u[t], tmpx_);
+    model_->StepRaw(dt_, it.x[t].data(), it.u[t].data(), tmpx_.data());
     v.c[t] = it.x[t + 1] - tmpx_;
     theta += v.c[t].template lpNorm<1>();
     tmpx_ = it.x[t] - xg_;
@@ -49,8 +49,11 @@ template <int NX, int NU>
 void RiccatiIpm<NX, NU>::EvalDerivatives(const Iterate& it) {
   for (int t = 0; t < K_; ++t) {
     auto& AB = kkt_.AB[t];
-    model_->Jacobians(dt_, it.x[t], it.u[t], AB.leftCols(nx_), AB.rightCols(nu_));
+    // The model Hessian at it.lam too, for the next Newton step (AssembleHessian).
+    model_->DerivativesRaw(dt_, it.x[t].data(), it.u[t].data(), it.lam[t].data(), AB.data(),
+                           AB.data() + nx_ * nx_, kkt_.H[t].data());
   }
+  hess_fresh_ = true;
   for (int t = 1; t <= K_; ++t) {
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
@@ -168,7 +171,8 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
   for (int t = 0; t < K_; ++t) {
     auto& H = kkt_.H[t];
     if (newton) {
-      model_->WeightedHessian(dt_, it.x[t], it.u[t], it.lam[t], H);
+      if (!hess_fresh_)
+        model_->WeightedHessianRaw(dt_, it.x[t].data(), it.u[t].data(), it.lam[t].data(), H.data());
       H = -H;
       H.template topLeftCorner<NX, NX>(nx_, nx_) += Q2_;
       H.template bottomRightCorner<NU, NU>(nu_, nu_) += R2_;
@@ -182,6 +186,7 @@ void RiccatiIpm<NX, NU>::AssembleHessian(const Iterate& it, KktMode mode) {
     }
     if (t > 0) state_terms(t, H.template topLeftCorner<NX, NX>(nx_, nx_));
   }
+  hess_fresh_ = false;  // H now holds the assembled Hessian
   if (newton) kkt_.HK = Qf2_;
   else kkt_.HK.setIdentity(), kkt_.HK *= diag;
   state_terms(K_, kkt_.HK);
@@ -220,31 +225,36 @@ void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>&
       gx(1) += gpos_y_(o) * w;
     }
   }
-  kkt_.terminal = terminal_;
   if (terminal_ && ls) kkt_.r_T.setZero(), kkt_.nu_cur.setZero();
   if (terminal_ && !ls) kkt_.r_T = term, kkt_.nu_cur = it.nu;
 }
 
 // Ipopt's inertia correction: delta_w = 0 first, then from 1e-4 (or a third of the last
-// one) up by 100 (first time) or 8 until every Quu_t > 0.
+// one) up by 100 (first time) or 8 until the inertia is right; a singular terminal Schur
+// complement first gets delta_c = 1e-8 mu^(1/4) (Ipopt's perturbation of a rank-deficient
+// Jacobian), then delta_w too.
 template <int NX, int NU>
 bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(KktMode mode) {
-  double delta = 0;
-  bool ok = kkt_.Factorize(0);
-  while (!ok) {
+  using Terminal = typename RiccatiKkt<NX, NU>::Terminal;
+  double delta = 0, dc = 0;
+  for (;;) {
+    Terminal tr = Terminal::kWrongInertia;
+    if (kkt_.Factorize(delta)) {
+      tr = kkt_.FactorizeTerminal(dc);
+      if (tr == Terminal::kSingular && dc == 0) {
+        dc = 1e-8 * std::pow(std::max(mu_, 1e-12), 0.25);
+        tr = kkt_.FactorizeTerminal(dc);
+      }
+    }
+    if (tr == Terminal::kOk) break;
+    // Ipopt's least-squares multipliers give up (and stay 0) on a singular system.
     if (mode != KktMode::kNewton) return false;
     if (delta == 0) delta = delta_w_last_ == 0 ? 1e-4 : std::max(1e-20, delta_w_last_ / 3);
     else delta *= (delta_w_last_ == 0 || 1e5 * delta_w_last_ < delta) ? 100 : 8;
     if (delta > 1e20) return false;
-    ok = kkt_.Factorize(delta);
   }
   delta_w_ = delta;
-  if (delta > 0) delta_w_last_ = delta;
-  double dc = 0;
-  while (!kkt_.FactorizeTerminal(dc)) {
-    dc = dc == 0 ? 1e-8 * std::pow(std::max(mu_, 1e-12), 0.25) : 10 * dc;
-    if (dc > 1e2) return false;
-  }
+  if (delta > 0 && mode == KktMode::kNewton) delta_w_last_ = delta;
   delta_c_ = dc;
   return true;
 }

@@ -4,6 +4,7 @@
 /// (entries +-inf = no bound; multipliers of absent bounds stay 0). Internal to the
 /// riccati backend.
 
+#include <algorithm>
 #include <cmath>
 
 namespace tlqr::internal {
@@ -54,7 +55,7 @@ double BoxCompl(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, 
   double e = 0;
   auto add = [&](double z, double s) {
     const double zs = z * s, r = std::abs(zs - mu);
-    e = std::fmax(e, r), sum += r, zsum += z, ++nz, max0 = std::fmax(max0, std::abs(zs));
+    e = std::max(e, r), sum += r, zsum += z, ++nz, max0 = std::max(max0, std::abs(zs));
   };
   for (int i = 0; i < x.size(); ++i) {
     if (std::isfinite(lo(i))) add(zl(i), x(i) - lo(i));
@@ -85,8 +86,8 @@ template <class V>
 double BoxFracToBound(const V& x, const V& lo, const V& hi, const V& dx, double tau,
                       double alpha) {
   for (int i = 0; i < x.size(); ++i) {
-    if (std::isfinite(lo(i)) && dx(i) < 0) alpha = std::fmin(alpha, -tau * (x(i) - lo(i)) / dx(i));
-    if (std::isfinite(hi(i)) && dx(i) > 0) alpha = std::fmin(alpha, tau * (hi(i) - x(i)) / dx(i));
+    if (std::isfinite(lo(i)) && dx(i) < 0) alpha = std::min(alpha, -tau * (x(i) - lo(i)) / dx(i));
+    if (std::isfinite(hi(i)) && dx(i) > 0) alpha = std::min(alpha, tau * (hi(i) - x(i)) / dx(i));
   }
   return alpha;
 }
@@ -95,7 +96,7 @@ double BoxFracToBound(const V& x, const V& lo, const V& hi, const V& dx, double 
 template <class V>
 double PositiveFracToBound(const V& z, const V& dz, double tau, double alpha) {
   for (int i = 0; i < z.size(); ++i) {
-    if (z(i) > 0 && dz(i) < 0) alpha = std::fmin(alpha, -tau * z(i) / dz(i));
+    if (z(i) > 0 && dz(i) < 0) alpha = std::min(alpha, -tau * z(i) / dz(i));
   }
   return alpha;
 }

@@ -17,6 +17,9 @@
 /// M = -sum Gamma' B Quu^{-1} B' Gamma <= 0, so the step exists whenever every Quu_t > 0.
 
 #include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/Core>
 #include <vector>
@@ -69,10 +72,16 @@ class RiccatiKkt {
   int K() const { return K_; }
 
   /// Backward matrix sweep with delta_w added to the whole Hessian diagonal.
-  /// @return false when some Quu_t is not positive definite (the caller raises delta_w).
+  /// @return false when the KKT matrix cannot have the right inertia (the caller raises
+  /// delta_w): some Quu_t is singular, or not positive definite without a terminal equality,
+  /// or (with one) the Quu_t have more than nx negative eigenvalues in all.
   bool Factorize(double delta_w);
-  /// Factorizes the terminal Schur complement -M + delta_c I; false when singular.
-  bool FactorizeTerminal(double delta_c);
+  enum class Terminal { kOk, kSingular, kWrongInertia };
+  /// Factorizes the terminal Schur complement S = M - delta_c I. The KKT matrix is
+  /// congruent to diag(Quu_0..Quu_{K-1}, K nx (+,-) pairs, S), so its inertia is right
+  /// (as many negative eigenvalues as constraints, Ipopt's test) when the negative
+  /// eigenvalues of the Quu_t and of S add up to nx.
+  Terminal FactorizeTerminal(double delta_c);
   /// Vector sweep and rollout for the current gx, gu, e, r_T: fills dx, du, lam, nu.
   void Solve();
 
@@ -98,7 +107,7 @@ class RiccatiKkt {
 
  private:
   void Rollout();
-  bool Invert(const MatUU& Q, MatUU& inv);
+  bool Invert(const MatUU& Q, MatUU& inv, bool allow_indefinite);
 
   int K_ = -1, nx_ = 0, nu_ = 0;
   double delta_c_ = 0;
@@ -108,7 +117,9 @@ class RiccatiKkt {
   std::vector<VecU> kff_;
   std::vector<MatUU> Quu_inv_;
   Eigen::LLT<MatUU> llt_;
-  Eigen::LLT<MatXX> schur_;
+  Eigen::SelfAdjointEigenSolver<MatXX> schur_;
+  MatXX Sinv_;
+  int neg_ = 0;  // negative eigenvalues of the Quu_t
   MatXZ PAB_;
   MatZZ Qzz_;
   MatXX M_, Cl_, S_;
@@ -134,30 +145,69 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
   mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1), mats(Quu_inv_, K, nm, nm);
   llt_.compute(MatUU::Identity(nm, nm));
   schur_.compute(MatXX::Identity(nx, nx));
+  Sinv_.setZero(nx, nx);
   HK.setZero(nx, nx), r_T.setZero(nx), nu_cur.setZero(nx), nu.setZero(nx);
   PAB_.setZero(nx, nz), Qzz_.setZero(nz, nz), M_.setZero(nx, nx), Cl_.setZero(nx, nx);
   S_.setZero(nx, nx), Qux_.setZero(nm, nx), BtG_.setZero(nm, nx), Quu_.setZero(nm, nm);
   pe_.setZero(nx), rhs_.setZero(nx), qz_.setZero(nz), qu_.setZero(nm);
 }
 
-// inv = Q^{-1} when Q is positive definite (Cholesky pivots bounded away from zero).
+// Well separated from singular: sqrt|lambda|_min > 1e-10 (1 + sqrt|lambda|_max), the test
+// on the Cholesky pivots of a positive definite Q.
+inline bool Nonsingular(double abs_min, double abs_max) {
+  return std::sqrt(abs_min) > 1e-10 * (1.0 + std::sqrt(abs_max));
+}
+
+// inv = Q^{-1} when Q is positive definite, or (allow_indefinite) nonsingular; counts the
+// negative eigenvalues in neg_.
 template <int NX, int NU>
-bool RiccatiKkt<NX, NU>::Invert(const MatUU& Q, MatUU& inv) {
-  llt_.compute(Q);
-  if (llt_.info() != Eigen::Success) return false;
-  const auto d = llt_.matrixLLT().diagonal();
-  if (!(d.minCoeff() > 1e-10 * (1.0 + d.maxCoeff()))) return false;
-  if constexpr (NU != Eigen::Dynamic && NU <= 4) {
-    inv = Q.inverse();  // closed form for small fixed sizes
+bool RiccatiKkt<NX, NU>::Invert(const MatUU& Q, MatUU& inv, bool allow_indefinite) {
+  if constexpr (NU == 2) {
+    const double q00 = Q(0, 0), q01 = 0.5 * (Q(0, 1) + Q(1, 0)), q11 = Q(1, 1);
+    const double det = q00 * q11 - q01 * q01;
+    if (q00 > 0 && det > 0) {
+      // Cholesky pivots q00 and q11 - q01^2 / q00.
+      const double p1 = det / q00;
+      if (!Nonsingular(std::min(q00, p1), std::max(q00, p1))) return false;
+    } else {
+      if (!allow_indefinite) return false;
+      const double h = 0.5 * (q00 + q11), r = std::sqrt(std::max(0.0, h * h - det));
+      const double l1 = h - r, l2 = h + r;
+      if (!Nonsingular(std::min(std::abs(l1), std::abs(l2)), std::max(std::abs(l1), std::abs(l2))))
+        return false;
+      neg_ += (l1 < 0) + (l2 < 0);
+    }
+    const double idet = 1.0 / det;
+    inv(0, 0) = q11 * idet, inv(1, 1) = q00 * idet;
+    inv(0, 1) = inv(1, 0) = -q01 * idet;
+    return true;
   } else {
-    inv.setIdentity(nu_, nu_);
-    llt_.solveInPlace(inv);
+    llt_.compute(Q);
+    if (llt_.info() == Eigen::Success) {
+      const auto d = llt_.matrixLLT().diagonal();
+      if (d.minCoeff() > 1e-10 * (1.0 + d.maxCoeff())) {
+        if constexpr (NU != Eigen::Dynamic && NU <= 4) {
+          inv = Q.inverse();  // closed form for small fixed sizes
+        } else {
+          inv.setIdentity(nu_, nu_);
+          llt_.solveInPlace(inv);
+        }
+        return true;
+      }
+    }
+    if (!allow_indefinite) return false;
+    Eigen::SelfAdjointEigenSolver<MatUU> es(Q);
+    const auto l = es.eigenvalues();
+    if (!Nonsingular(l.cwiseAbs().minCoeff(), l.cwiseAbs().maxCoeff())) return false;
+    for (int i = 0; i < l.size(); ++i) neg_ += l(i) < 0;
+    inv.noalias() = es.eigenvectors() * l.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    return true;
   }
-  return true;
 }
 
 template <int NX, int NU>
 bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
+  neg_ = 0;
   P_[K_] = HK;
   P_[K_].diagonal().array() += delta_w;
   if (use_rx && delta_w > 0) P_[K_] += delta_w * Rx[K_];
@@ -174,7 +224,7 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
       Qzz_.template topLeftCorner<NX, NX>(nx_, nx_) += delta_w * Rx[t];
     Qzz_.noalias() += AB[t].transpose() * PAB_;
     Quu_ = Qzz_.template bottomRightCorner<NU, NU>(nu_, nu_);
-    if (!Invert(Quu_, Quu_inv_[t])) return false;
+    if (!Invert(Quu_, Quu_inv_[t], terminal) || neg_ > nx_) return false;
     Qux_ = Qzz_.template bottomLeftCorner<NU, NX>(nu_, nx_);
     Kfb_[t].noalias() = -Quu_inv_[t] * Qux_;
     if (terminal) {
@@ -195,15 +245,22 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
 }
 
 template <int NX, int NU>
-bool RiccatiKkt<NX, NU>::FactorizeTerminal(double delta_c) {
+typename RiccatiKkt<NX, NU>::Terminal RiccatiKkt<NX, NU>::FactorizeTerminal(double delta_c) {
   delta_c_ = delta_c;
-  if (!terminal) return true;
-  S_ = -M_;
-  S_.diagonal().array() += delta_c;
+  if (!terminal) return Terminal::kOk;
+  S_ = M_;
+  S_.diagonal().array() -= delta_c;
   schur_.compute(S_);
-  if (schur_.info() != Eigen::Success) return false;
-  const auto& L = schur_.matrixLLT();
-  return L.diagonal().minCoeff() > 1e-7 * (1.0 + L.diagonal().maxCoeff());
+  if (schur_.info() != Eigen::Success) return Terminal::kSingular;
+  const auto l = schur_.eigenvalues();
+  const double amin = l.cwiseAbs().minCoeff(), amax = l.cwiseAbs().maxCoeff();
+  if (!(amin > 1e-14 * (1.0 + amax))) return Terminal::kSingular;
+  int neg = 0;
+  for (int i = 0; i < l.size(); ++i) neg += l(i) < 0;
+  if (neg + neg_ != nx_) return Terminal::kWrongInertia;
+  Sinv_.noalias() = schur_.eigenvectors() * l.cwiseInverse().asDiagonal() *
+                    schur_.eigenvectors().transpose();
+  return Terminal::kOk;
 }
 
 template <int NX, int NU>
@@ -235,8 +292,7 @@ void RiccatiKkt<NX, NU>::Solve() {
   if (terminal) {
     // (M - delta_c) nu = -r_T - a - delta_c nu_cur, with a = dx_K at nu = 0.
     rhs_ = r_T + dx[K_] + delta_c_ * nu_cur;
-    nu = rhs_;
-    schur_.solveInPlace(nu);
+    nu.noalias() = -Sinv_ * rhs_;
     for (int t = 0; t < K_; ++t) kff_[t].noalias() += Knu_[t] * nu;
     Rollout();
   }

@@ -212,7 +212,9 @@ typename RiccatiIpm<NX, NU>::LsResult RiccatiIpm<NX, NU>::LineSearch() {
         amin = std::min(amin, kDelta * std::pow(ref_theta_, kSTheta) / std::pow(-ref_gd_, kSPhi));
     }
     amin *= kAlphaMinFrac;
+    ls_count_ = 0;
     for (int n = 0; alpha > amin || n == 0; ++n, alpha *= 0.5) {
+      ++ls_count_;
       SetTrialPrimal(cur_, step_, alpha, trial_);
       EvalValues(trial_, vtrial_);
       if (!vtrial_.finite) continue;
@@ -227,7 +229,8 @@ typename RiccatiIpm<NX, NU>::LsResult RiccatiIpm<NX, NU>::LineSearch() {
     if (accept && !(IsFtype(alpha_test) && ArmijoHolds(alpha_test, vtrial_))) AugmentFilter();
   }
   if (accept) {
-    SetTrialDual(cur_, *step, alpha, DualFracToBound(cur_, *step), trial_);
+    alpha_pr_ = alpha, alpha_du_ = DualFracToBound(cur_, *step);
+    SetTrialDual(cur_, *step, alpha, alpha_du_, trial_);
     return LsResult::kAccepted;
   }
   if (SoftRestoration()) return LsResult::kAccepted;

@@ -87,6 +87,37 @@ TEST_P(ModelDerivatives, WeightedHessianMatchesSecondDifferences) {
   }
 }
 
+// The raw-array forms (the riccati backend's inner loops) against the Ref forms, which the
+// tests above check against differences of Step; the raw Step against the Ref Step.
+TEST_P(ModelDerivatives, RawArrayFormsMatchTheRefForms) {
+  const int nx = model_->nx(), nu = model_->nu(), n = nx + nu;
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    auto [x, u] = RandomPoint();
+    Eigen::VectorXd lambda(nx);
+    for (int i = 0; i < nx; ++i) lambda(i) = uni(rng_);
+    Eigen::VectorXd next(nx), next_raw(nx);
+    Eigen::MatrixXd A(nx, nx), B(nx, nu), H(n, n);
+    model_->Step(kDt, x, u, next);
+    model_->Jacobians(kDt, x, u, A, B);
+    model_->WeightedHessian(kDt, x, u, lambda, H);
+    model_->StepRaw(kDt, x.data(), u.data(), next_raw.data());
+    EXPECT_LT((next_raw - next).cwiseAbs().maxCoeff(), 1e-15);
+    Eigen::MatrixXd Ar = Eigen::MatrixXd::Constant(nx, nx, 7), Br = Eigen::MatrixXd::Constant(nx, nu, 7),
+                    Hr = Eigen::MatrixXd::Constant(n, n, 7);
+    model_->JacobiansRaw(kDt, x.data(), u.data(), Ar.data(), Br.data());
+    model_->WeightedHessianRaw(kDt, x.data(), u.data(), lambda.data(), Hr.data());
+    EXPECT_LT((Ar - A).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((Br - B).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((Hr - H).cwiseAbs().maxCoeff(), 1e-15);
+    Ar.setConstant(7), Br.setConstant(7), Hr.setConstant(7);
+    model_->DerivativesRaw(kDt, x.data(), u.data(), lambda.data(), Ar.data(), Br.data(), Hr.data());
+    EXPECT_LT((Ar - A).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((Br - B).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((Hr - H).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
 TEST_P(ModelDerivatives, InfoIsConsistent) {
   const ModelInfo& info = model_->info();
   EXPECT_EQ(info.name, GetParam());

@@ -314,6 +314,23 @@ std::vector<CrossCase> CrossCases() {
   cases.push_back({"double_integrator", di, "zero"});
   cases.push_back({"paper_K50", WithHorizon(50), "interpolate"});
   cases.push_back({"paper_K100", WithHorizon(100), "interpolate"});
+  // Terminal equality: x_K is fixed (Ipopt makes it a parameter), the Riccati backend keeps
+  // it with a multiplier in a Schur complement whose inertia counts with the Quu_t.
+  Request term = testing::PaperRequest();
+  term.terminal_equality = true;
+  cases.push_back({"terminal", term, "interpolate"});
+  Request term_obs = obs;
+  term_obs.terminal_equality = true;
+  cases.push_back({"terminal_obstacles", term_obs, "interpolate"});
+  Request term_uni = uni;
+  term_uni.terminal_equality = true;
+  cases.push_back({"terminal_unicycle", term_uni, "interpolate"});
+  Request term_di = di;
+  term_di.terminal_equality = true;
+  cases.push_back({"terminal_double_integrator", term_di, "zero"});
+  Request term_k50 = WithHorizon(50);
+  term_k50.terminal_equality = true;
+  cases.push_back({"terminal_K50", term_k50, "interpolate"});
   return cases;
 }
 
@@ -331,23 +348,8 @@ TEST_P(BackendsAgree, SameCostAndTrajectoryFromTheSameGuess) {
   EXPECT_LT((rc.traj.states - ip.traj.states).cwiseAbs().maxCoeff(), 1e-5);
   EXPECT_LT((rc.traj.controls - ip.traj.controls).cwiseAbs().maxCoeff(), 1e-5);
   testing::ExpectPlanConsistent(p, AsPlan(rc), 1e-8, false);
-}
-
-// Known difference: with a terminal equality Ipopt makes x_K a parameter and regularizes
-// its rank-deficient Jacobian (delta_c on every constraint) where the Riccati backend keeps
-// nu in a Schur complement; the paths, and so the local optima, differ. Both must be
-// feasible optima.
-TEST(BackendsTerminalEquality, BothMeetTheGoalExactly) {
-  Request req = testing::PaperRequest();
-  req.terminal_equality = true;
-  const PlanningProblem p = BuildProblem(req);
-  const InitialGuess g = MakeGuess(p, "interpolate");
-  std::unique_ptr<TrajectoryOptimizer> backends[] = {MakeIpoptOptimizer(), MakeRiccatiOptimizer()};
-  for (const auto& opt : backends) {
-    const SolveResult r = opt->Solve(p, g, {});
-    ASSERT_EQ(r.status, Status::kOk) << opt->name() << ": " << r.message;
-    EXPECT_LT((r.traj.states.col(p.K) - p.xg).cwiseAbs().maxCoeff(), 1e-8) << opt->name();
-    testing::ExpectPlanConsistent(p, AsPlan(r), 1e-8, false);
+  if (p.terminal_equality) {
+    EXPECT_LT((rc.traj.states.col(p.K) - p.xg).cwiseAbs().maxCoeff(), 1e-8);
   }
 }
 
