@@ -24,9 +24,10 @@ add_library(tlqr_core STATIC
   lqr/tracking_tube.cpp
   sim/simulator.cpp
   planner/planner.cpp
+  planner/start_pool.cpp
 )
 target_include_directories(tlqr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tlqr_core PUBLIC tlqr_types PRIVATE PkgConfig::IPOPT tlqr_warnings)
+target_link_libraries(tlqr_core PUBLIC tlqr_types Threads::Threads PRIVATE PkgConfig::IPOPT tlqr_warnings)
 
 # The paper's evaluation (Fig. 3 sweep, Theorem 1, replan rule). No DDS, no JSON.
 add_library(tlqr_eval STATIC

@@ -1,13 +1,18 @@
 #include "planner/planner.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <exception>
 #include <limits>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "lqr/tracking_tube.hpp"
 #include "lqr/tvlqr.hpp"
 #include "optimizer/initial_guess.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
+#include "planner/start_pool.hpp"
 #include "sim/simulator.hpp"
 #include "types/validate.hpp"
 
@@ -42,44 +47,78 @@ StatusMessage ValidateRequest(const Request& request) {
   return Validate(request, ShapeOf(*info));
 }
 
+int SolverThreads(int configured) {
+  if (configured > 0) return std::min(configured, kMaxSolverThreads);
+  const int hw = static_cast<int>(std::thread::hardware_concurrency());
+  return std::clamp(hw, 1, kMaxSolverThreads);
+}
+
 struct Planner::Impl {
+  explicit Impl(PlannerConfig c) : config(std::move(c)), pool(SolverThreads(config.solver_threads)) {
+    for (int w = 0; w < pool.size(); ++w) riccati.push_back(MakeRiccatiOptimizer());
+  }
+
   PlannerConfig config;
   std::unique_ptr<TrajectoryOptimizer> ipopt = MakeIpoptOptimizer();
-  std::unique_ptr<TrajectoryOptimizer> riccati = MakeRiccatiOptimizer();
-  long solves = 0;
+  internal::StartPool pool;
+  std::vector<std::unique_ptr<TrajectoryOptimizer>> riccati;  // one per pool worker
+  std::atomic<long> solves{0};
   bool needs_ipopt = false;  // see Planner::NeedsIpopt()
 
-  // One guess on the requested backend; "auto" falls back to Ipopt when the fast
-  // backend does not return a plan (but not on a timeout: the time is gone).
-  SolveResult SolveOne(const std::string& solver, const PlanningProblem& problem,
-                       const InitialGuess& guess, const SolveOptions& options,
-                       std::string* backend) {
+  struct Outcome {
+    std::optional<SolveResult> result;  // unset: not tried (deadline)
+    std::string backend;
+  };
+
+  // The starts on the primary backend: riccati ones in parallel, Ipopt ones in order.
+  // "auto" then re-solves failed starts (not timeouts: the time is gone) on Ipopt, in
+  // order, when no riccati start returned a plan.
+  std::vector<Outcome> SolveStarts(const std::string& solver, const PlanningProblem& problem,
+                                   const std::vector<InitialGuess>& guesses,
+                                   const SolveOptions& options,
+                                   std::optional<Clock::time_point> deadline) {
     const std::string primary = solver == "auto" ? config.auto_solver : solver;
-    TrajectoryOptimizer& first = primary == "ipopt" ? *ipopt : *riccati;
-    ++solves;
-    SolveResult r = first.Solve(problem, guess, options);
-    *backend = std::string(first.name());
-    if (solver == "auto" && &first != ipopt.get() && r.status != Status::kOk && r.status != Status::kTimeout) {
+    const int n = static_cast<int>(guesses.size());
+    std::vector<Outcome> out(n);
+    auto expired = [&](int i) { return i > 0 && deadline && Clock::now() > *deadline; };
+    if (primary == "ipopt") {
+      for (int i = 0; i < n && !expired(i); ++i) {
+        ++solves;
+        out[i].result = ipopt->Solve(problem, guesses[i], options);
+        out[i].backend = "ipopt";
+      }
+      return out;
+    }
+    pool.Run(n, [&](int worker, int i) {
+      if (expired(i)) return;
+      ++solves;
+      out[i].result = riccati[worker]->Solve(problem, guesses[i], options);
+      out[i].backend = std::string(riccati[worker]->name());
+    });
+    if (solver != "auto") return out;
+    bool any_ok = false;
+    for (const Outcome& o : out) any_ok |= o.result && o.result->status == Status::kOk;
+    for (int i = 0; i < n && !any_ok; ++i) {
+      Outcome& o = out[i];
+      if (!o.result || o.result->status == Status::kTimeout || expired(i)) continue;
       if (!config.ipopt) {
-        needs_ipopt = true;
-        return r;
+        needs_ipopt = true;  // not the answer: the caller solves it elsewhere
+        return out;
       }
       ++solves;
-      SolveResult fallback = ipopt->Solve(problem, guess, options);
-      fallback.solve_time_ms += r.solve_time_ms;
-      *backend = "ipopt";
-      return fallback;
+      SolveResult fallback = ipopt->Solve(problem, guesses[i], options);
+      fallback.solve_time_ms += o.result->solve_time_ms;
+      o.result = std::move(fallback);
+      o.backend = "ipopt";
     }
-    return r;
+    return out;
   }
 
   Plan SolveValid(const Request& request, Clock::time_point t0,
                   std::optional<Clock::time_point> deadline);
 };
 
-Planner::Planner(PlannerConfig config) : impl_(std::make_unique<Impl>()) {
-  impl_->config = std::move(config);
-}
+Planner::Planner(PlannerConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 
 Planner::~Planner() = default;
 
@@ -119,29 +158,30 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
   options.max_iterations = request.max_iterations.value_or(config.max_iterations);
   options.tolerance = config.tolerance;
 
+  std::vector<Impl::Outcome> outcomes =
+      SolveStarts(request.solver, problem, guesses, options, deadline);
+  if (needs_ipopt) {
+    return Plan::Failure(Status::kInternalError,
+                         "planner: this solve needs the Ipopt fallback, which this planner may not run");
+  }
+  // Best feasible plan, ties to the lowest index; else the first failure.
   std::optional<SolveResult> best, first_failure;
   std::string best_backend;
   int best_index = 0, tried = 0;
-  for (size_t i = 0; i < guesses.size(); ++i) {
-    if (i > 0 && deadline && Clock::now() > *deadline) break;
-    std::string backend;
-    SolveResult r = SolveOne(request.solver, problem, guesses[i], options, &backend);
-    if (needs_ipopt) break;  // not the answer: the caller solves it elsewhere
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    if (!outcomes[i].result) continue;
+    SolveResult& r = *outcomes[i].result;
     ++tried;
     if (r.status == Status::kOk) {
       if (!best || r.cost < best->cost) {
         best = std::move(r);
-        best_backend = backend;
+        best_backend = outcomes[i].backend;
         best_index = static_cast<int>(i);
       }
     } else if (!first_failure) {
       first_failure = std::move(r);
-      if (!best) best_backend = backend;
+      if (!best) best_backend = outcomes[i].backend;
     }
-  }
-  if (needs_ipopt) {
-    return Plan::Failure(Status::kInternalError,
-                         "planner: this solve needs the Ipopt fallback, which this planner may not run");
   }
   const SolveResult& chosen = best ? *best : *first_failure;
 

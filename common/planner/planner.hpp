@@ -4,9 +4,12 @@
 /// trajectory (PROBLEM.md section 2) from one or more initial guesses, computes the TV-LQR
 /// gain schedule (section 3) and, when asked, the predicted tracking covariance (Lemma 1).
 ///
-/// A Planner owns one optimizer of each backend and reuses them; it is not thread-safe (one
-/// per thread). Ipopt solves are serialized process-wide (Debian's sequential MUMPS), so
-/// parallel Ipopt solves need one Planner per process; Riccati solves run in parallel.
+/// A Planner owns one Ipopt optimizer and one riccati optimizer per solver thread and reuses
+/// them; it is not thread-safe (one per thread). The starts of a request run on the
+/// planner's solver threads when the backend is riccati; Ipopt solves are serialized
+/// process-wide (Debian's sequential MUMPS), so parallel Ipopt solves need one Planner per
+/// process. The chosen plan is the best feasible one, ties broken by the lowest start index,
+/// whatever the number of threads.
 
 #include <chrono>
 #include <memory>
@@ -28,7 +31,13 @@ struct PlannerConfig {
   /// false: this planner never runs Ipopt (a server's in-process Riccati threads); an "auto"
   /// solve that would fall back to Ipopt stops there and NeedsIpopt() says so.
   bool ipopt = true;
+  /// Threads that solve the starts of one request on the riccati backend, the caller
+  /// included: 0 = one per hardware core (at most kMaxSolverThreads), 1 = no extra thread.
+  /// Ipopt solves stay serialized. The plan does not depend on this number.
+  int solver_threads = 0;
 };
+
+inline constexpr int kMaxSolverThreads = 16;
 
 class Planner {
  public:

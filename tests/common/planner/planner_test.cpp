@@ -1,7 +1,12 @@
 // The planner end to end (request in, plan out), default settings included.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
+#include "optimizer/initial_guess.hpp"
 #include "optimizer/problem.hpp"
+#include "optimizer/trajectory_optimizer.hpp"
 #include "plan_checks.hpp"
 #include "planner/planner.hpp"
 #include "scenarios.hpp"
@@ -130,6 +135,64 @@ TEST(Planner, NoiseEpsAddsThePredictedCovariance) {
   EXPECT_NEAR((*plan.covariance)[1].trace(), 3 * s2, 1e-15);  // Sigma_1 = Sigma_w
   Request without = testing::PaperRequest();
   EXPECT_FALSE(planner.Solve(without).covariance.has_value());
+}
+
+}  // namespace
+}  // namespace tlqr
+
+namespace tlqr {
+namespace {
+
+// The starts of a request run on the solver threads; the plan is the best feasible one with
+// ties to the lowest start index, the same whatever the number of threads.
+TEST(PlannerThreads, PlanDoesNotDependOnTheNumberOfSolverThreads) {
+  Request r = testing::PaperRequest();
+  r.solver = "riccati";
+  r.starts = 12;
+  std::vector<Plan> plans;
+  for (int threads : {1, 2, 5}) {
+    PlannerConfig c;
+    c.solver_threads = threads;
+    Planner planner(c);
+    for (int repeat = 0; repeat < 2; ++repeat) plans.push_back(SolveAndCheck(planner, r));
+    EXPECT_EQ(planner.solves(), 2 * r.starts) << threads;
+  }
+  ASSERT_TRUE(plans[0].ok()) << plans[0].message;
+  for (const Plan& p : plans) {
+    ASSERT_TRUE(p.ok()) << p.message;
+    EXPECT_EQ(p.cost, plans[0].cost);
+    EXPECT_EQ(p.details.start_index, plans[0].details.start_index);
+    EXPECT_EQ(p.details.starts_tried, r.starts);
+    EXPECT_EQ(p.details.solver, "riccati");
+    EXPECT_EQ((p.nominal.states - plans[0].nominal.states).cwiseAbs().maxCoeff(), 0.0);
+  }
+  // The serial loop over the same guesses picks the same start: the best, ties to the lowest.
+  const PlanningProblem problem = BuildProblem(r);
+  auto opt = MakeRiccatiOptimizer();
+  double best = INFINITY;
+  int best_index = -1;
+  const std::vector<InitialGuess> guesses = MakeInitialGuesses(problem, r.initial_guess, r.starts);
+  for (int i = 0; i < static_cast<int>(guesses.size()); ++i) {
+    const SolveResult s = opt->Solve(problem, guesses[i], {});
+    if (s.status == Status::kOk && s.cost < best) best = s.cost, best_index = i;
+  }
+  EXPECT_EQ(plans[0].details.start_index, best_index);
+  EXPECT_EQ(plans[0].cost, best);
+}
+
+TEST(PlannerThreads, ZeroMeansOnePerCoreAndIpoptStartsStaySerial) {
+  PlannerConfig c;
+  c.solver_threads = 0;
+  Planner planner(c);
+  Request r = testing::PaperRequest();
+  r.solver = "ipopt";
+  r.initial_guess = "interpolate";
+  r.starts = 3;
+  const Plan plan = SolveAndCheck(planner, r);
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_EQ(plan.details.solver, "ipopt");
+  EXPECT_EQ(plan.details.starts_tried, 3);
+  EXPECT_EQ(planner.solves(), 3);
 }
 
 }  // namespace
