@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <random>
@@ -17,7 +19,10 @@ namespace tlqr::client {
 
 namespace {
 constexpr dds_attach_t kPlans = 1, kEvents = 2, kStop = 3;
-constexpr size_t kMaxReplies = 4096;
+constexpr size_t kMaxReplies = 4096;  // request ids (and plan ids) remembered, oldest dropped first
+/// Resend interval: the timeout's share per attempt, but from 250 ms doubling to at most 1 s.
+constexpr auto kFirstResend = std::chrono::milliseconds(250);
+constexpr auto kMaxResend = std::chrono::milliseconds(1000);
 
 template <class Sample>
 bool SameClient(const void* sample, void* id) {
@@ -67,7 +72,9 @@ struct Client::Impl {
   std::condition_variable changed;
   std::map<std::string, dds::PlanMessage> replies;  // first reply per request id
   std::map<std::string, int> reply_counts;
+  std::deque<std::string> reply_order;  // request ids as they first got a reply, oldest first
   std::map<std::string, dds::PlanMessage> revisions;  // newest revision per plan id
+  std::deque<std::string> revision_order;  // plan ids as they first arrived, oldest first
   std::optional<dds::PlanMessage> latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
@@ -116,17 +123,32 @@ struct Client::Impl {
     }
   }
 
+  void Forget(const std::string& request_id) {
+    std::lock_guard lock(mutex);
+    replies.erase(request_id);
+    reply_counts.erase(request_id);
+    // Its place in reply_order goes when it reaches the front.
+  }
+
   void OnPlan(dds::PlanMessage m) {
     {
       std::lock_guard lock(mutex);
       if (m.plan.revision == 0) {
-        ++reply_counts[m.request_id];
-        if (replies.size() >= kMaxReplies) replies.erase(replies.begin());
+        if (++reply_counts[m.request_id] == 1) reply_order.push_back(m.request_id);
         replies.try_emplace(m.request_id, m);
+        while (reply_order.size() > kMaxReplies) {  // the oldest answered or abandoned ids
+          replies.erase(reply_order.front());
+          reply_counts.erase(reply_order.front());
+          reply_order.pop_front();
+        }
       }
-      auto& newest = revisions[m.plan.plan_id];
-      if (newest.plan.plan_id.empty() || m.plan.revision > newest.plan.revision) newest = m;
-      if (revisions.size() > kMaxReplies) revisions.erase(revisions.begin());
+      auto [it, inserted] = revisions.try_emplace(m.plan.plan_id);
+      if (inserted) revision_order.push_back(m.plan.plan_id);
+      if (inserted || m.plan.revision > it->second.plan.revision) it->second = m;
+      while (revision_order.size() > kMaxReplies) {
+        revisions.erase(revision_order.front());
+        revision_order.pop_front();
+      }
       latest = std::move(m);
     }
     changed.notify_all();
@@ -174,28 +196,44 @@ int Client::ReplyCount(const std::string& request_id) const {
 dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOptions& options) {
   const auto start = Clock::now();
   const auto deadline = start + options.timeout;
-  if (!WaitForServer(std::min(options.timeout, impl_->options.discovery_timeout))) {
+  const auto discovery = std::min(options.timeout, impl_->options.discovery_timeout);
+  if (!WaitForServer(discovery)) {
     dds::PlanMessage m;
+    m.client_id = impl_->id;
     m.plan = Plan::Failure(Status::kTimeout,
-                           "no tlqr_server found in DDS domain " + std::to_string(impl_->participant.domain()) +
-                               " (config " + impl_->participant.config_source() +
-                               "); start one, or check --domain / --dds-config");
+                           std::string(kNoServer) + " in DDS domain " + std::to_string(impl_->participant.domain()) +
+                               " within " + std::to_string(discovery.count()) + " ms (config " +
+                               impl_->participant.config_source() +
+                               "); start one, or check --domain / --dds-config, or raise --discovery-timeout-ms");
     return m;
   }
-  const int attempts = std::max(1, options.retries + 1);
-  const auto share = (deadline - Clock::now()) / attempts;
+  // Resends (same id) from kFirstResend apart, doubling up to the timeout's share per attempt
+  // but never more than kMaxResend: a lost request or reply, or a restarted server, costs
+  // about a second, not a third of the timeout. The resends go on until the timeout (the
+  // server answers an id it is solving or has answered without a second solve).
+  const auto share = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()) /
+                     std::max(1, options.retries + 1);
+  auto interval = std::max(std::chrono::milliseconds(10), std::min(share, kFirstResend));
   std::string id = options.request_id;
-  for (int a = 0; a < attempts; ++a) {
+  int sent = 0;
+  for (;;) {
     id = Send(request, id);
-    const auto until = a + 1 == attempts ? deadline : Clock::now() + share;
-    if (auto reply = WaitReply(id, until)) return *reply;
+    ++sent;
+    const auto until = options.retries <= 0 ? deadline : std::min(deadline, Clock::now() + interval);
+    if (auto reply = WaitReply(id, until)) {
+      impl_->Forget(id);  // answered: the caller has it (a late duplicate is dropped in time)
+      return *reply;
+    }
+    if (Clock::now() >= deadline) break;
+    interval = std::max(std::chrono::milliseconds(10), std::min({share, interval * 2, kMaxResend}));
   }
+  impl_->Forget(id);  // abandoned
   dds::PlanMessage m;
   m.client_id = impl_->id;
   m.request_id = id;
   m.plan = Plan::Failure(Status::kTimeout,
                          "no reply within " + std::to_string(options.timeout.count()) + " ms after " +
-                             std::to_string(attempts) + " attempts; raise --timeout-ms or check the server");
+                             std::to_string(sent) + " attempts; raise --timeout-ms or check the server");
   return m;
 }
 

@@ -22,14 +22,20 @@ using Clock = std::chrono::steady_clock;
 
 struct ClientOptions {
   std::string client_id;  ///< empty = "<host>-<pid>-<n>"
-  /// How long the first request waits for a server to be discovered.
+  /// How long the first request waits for a server to be discovered (then its plan has
+  /// status timeout and a message starting with kNoServer).
   std::chrono::milliseconds discovery_timeout{5000};
 };
+
+/// How the message of a request that found no server begins.
+inline constexpr const char* kNoServer = "no tlqr_server found";
 
 struct RequestOptions {
   std::string request_id;                  ///< empty = a new unique id
   std::chrono::milliseconds timeout{15000};  ///< total, over all attempts
-  int retries = 2;                         ///< extra attempts (same request id)
+  /// 0: send once. Otherwise resend (same request id) until the timeout, 250 ms apart at
+  /// first, doubling up to min(timeout / (retries + 1), 1 s).
+  int retries = 2;
 };
 
 class Client {
@@ -42,9 +48,9 @@ class Client {
 
   const std::string& id() const;
 
-  /// Sends the request and waits for its reply, resending it (same id) when a share of the
-  /// timeout passes without one. Never throws for a missing server: the plan then has
-  /// status timeout and a message saying so.
+  /// Sends the request and waits for its reply, resending it (same id, RequestOptions) while
+  /// none came. Never throws for a missing server: the plan then has status timeout and a
+  /// message saying so. The reply is not kept (ReplyCount of its id is 0 afterwards).
   dds::PlanMessage RequestPlan(const Request& request, const RequestOptions& options = {});
 
   /// Waits (once) until a server's request reader and plan writer are matched.
@@ -54,6 +60,7 @@ class Client {
   /// The first reply to `request_id`, waiting until `deadline`; nullopt on timeout.
   std::optional<dds::PlanMessage> WaitReply(const std::string& request_id, Clock::time_point deadline);
   /// How many replies arrived for `request_id` so far (a retry answered again counts twice).
+  /// The client remembers the 4096 request ids that got replies last (oldest forgotten).
   int ReplyCount(const std::string& request_id) const;
   /// Waits until ReplyCount(request_id) >= n; false on timeout.
   bool WaitReplyCount(const std::string& request_id, int n, Clock::time_point deadline);

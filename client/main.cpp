@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string request_path, out_path, trace_path, trace_format = "json", disturb, client_id;
   dds::DomainOptions domain;
-  int timeout_ms = 15000, retries = 2, step_ms = 0, replan_wait_ms = 3000;
+  int timeout_ms = 15000, retries = 2, step_ms = 0, replan_wait_ms = 3000, discovery_timeout_ms = 5000;
   client::RunOptions run_options;
   auto* solve = app.add_subcommand("solve", "plan in-process (no DDS)");
   auto* plan = app.add_subcommand("plan", "ask a running tlqr_server");
@@ -60,7 +60,12 @@ int main(int argc, char** argv) {
     sub->add_option("--dds-config", domain.config_file, "Cyclone DDS XML (else CYCLONEDDS_URI, else built-in loopback)");
     sub->add_option("--domain", domain.domain, "DDS domain id");
     sub->add_option("--timeout-ms", timeout_ms, "total wait for the reply");
-    sub->add_option("--retries", retries, "resends with the same request id");
+    sub->add_option("--retries", retries,
+                    "0 = send once; else resend (same request id) until the timeout, 250 ms apart "
+                    "doubling to min(timeout/(N+1), 1 s)");
+    sub->add_option("--discovery-timeout-ms", discovery_timeout_ms,
+                    "wait this long for a server to match, then fail (status timeout, exit 5)")
+        ->check(CLI::NonNegativeNumber);
     sub->add_option("--client-id", client_id, "default: host-pid-...");
   }
   run->add_option("--eps", run_options.eps, "noise level (sigma = eps * max ||u^o||)")->required();
@@ -93,12 +98,16 @@ int main(int argc, char** argv) {
       return client::ExitCode(result.status);
     }
     dds::Participant participant(domain);
-    client::Client c(participant, {client_id});
+    client::Client c(participant, {client_id, std::chrono::milliseconds(discovery_timeout_ms)});
+    auto say_if_no_server = [](const Plan& p) {
+      if (p.message.rfind(client::kNoServer, 0) == 0) std::fprintf(stderr, "tlqr_client: %s\n", p.message.c_str());
+    };
     client::RequestOptions ro;
     ro.timeout = std::chrono::milliseconds(timeout_ms);
     ro.retries = retries;
     if (plan->parsed()) {
       result = c.RequestPlan(request, ro).plan;
+      say_if_no_server(result);
       WriteOut(out_path, PlanToJson(result));
       return client::ExitCode(result.status);
     }

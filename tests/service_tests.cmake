@@ -14,3 +14,8 @@ target_compile_definitions(server_test PRIVATE
   TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(server_test tlqr_server)
 add_subdirectory(${_svc}/integration ${CMAKE_CURRENT_BINARY_DIR}/integration)
+tlqr_add_gtest(client_test
+  SOURCES ${_svc}/client/client_test.cpp
+  LIBS tlqr_client_lib tlqr_dds)
+target_compile_definitions(client_test PRIVATE TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
+add_dependencies(client_test tlqr_client)
