@@ -17,6 +17,7 @@
 #include "optimizer/initial_guess.hpp"
 #include "optimizer/problem.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
+#include "planner/planner.hpp"
 
 namespace {
 
@@ -126,6 +127,31 @@ int main(int argc, char** argv) {
                 a.cold_ms, a.iterations, a.warm_ms, a.warm_iterations, b.cold_ms, b.iterations,
                 b.warm_ms, b.warm_iterations, a.cost, b.cost, g,
                 (a.ok && b.ok && a.warm_ok && b.warm_ok) ? "" : "  (a solve did not return ok)");
+  }
+  // 32 starts of the paper scenario on the riccati backend through the planner (issue 5):
+  // "auto" guesses, the starts spread over the solver threads (the caller included).
+  for (int threads : {1, 0}) {
+    tlqr::PlannerConfig config;
+    config.solver_threads = threads;
+    tlqr::Planner planner(config);
+    tlqr::Request r;
+    r.model = "car";
+    r.start = {-1.5, 0.5, 0.0};
+    r.goal = {-0.5, 1.0, 0.0};
+    r.horizon = 20;
+    r.dt = 0.7;
+    r.solver = "riccati";
+    r.starts = 32;
+    std::vector<double> t;
+    tlqr::Plan plan;
+    for (int i = 0; i < (quick ? 5 : 21); ++i) {
+      plan = planner.Solve(r);
+      t.push_back(plan.details.solve_time_ms);
+    }
+    std::printf("paper scenario, 32 starts (riccati, planner, solver_threads %d = %d threads): "
+                "%.3f ms median, best J %.7f from start %d (%s)\n",
+                threads, threads > 0 ? threads : tlqr::internal::SolverThreadsFor(0), Median(t),
+                plan.cost, plan.details.start_index, plan.ok() ? "ok" : plan.message.c_str());
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

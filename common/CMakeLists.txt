@@ -27,6 +27,9 @@ add_library(tlqr_core STATIC
   planner/start_pool.cpp
 )
 target_include_directories(tlqr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The riccati backend's small fixed-size Eigen kernels gain ~5% from -O3 (solver_bench).
+set_source_files_properties(optimizer/riccati_ipm.cpp optimizer/riccati_ipm_eval.cpp
+  optimizer/riccati_linesearch.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 target_link_libraries(tlqr_core PUBLIC tlqr_types Threads::Threads PRIVATE PkgConfig::IPOPT tlqr_warnings)
 
 # The paper's evaluation (Fig. 3 sweep, Theorem 1, replan rule). No DDS, no JSON.

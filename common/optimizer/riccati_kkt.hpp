@@ -152,10 +152,11 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
   pe_.setZero(nx), rhs_.setZero(nx), qz_.setZero(nz), qu_.setZero(nm);
 }
 
-// Well separated from singular: sqrt|lambda|_min > 1e-10 (1 + sqrt|lambda|_max), the test
-// on the Cholesky pivots of a positive definite Q.
+// Well separated from singular: |lambda|_min > 2e-20 (1 + |lambda|_max), a square-root-free
+// bound slightly stricter than the test on the Cholesky pivots
+// sqrt|lambda|_min > 1e-10 (1 + sqrt|lambda|_max).
 inline bool Nonsingular(double abs_min, double abs_max) {
-  return std::sqrt(abs_min) > 1e-10 * (1.0 + std::sqrt(abs_max));
+  return abs_min > 2e-20 * (1.0 + abs_max);
 }
 
 // inv = Q^{-1} when Q is positive definite, or (allow_indefinite) nonsingular; counts the

@@ -33,6 +33,12 @@ double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 
 }  // namespace
 
+int internal::SolverThreadsFor(int configured) {
+  if (configured > 0) return std::min(configured, kMaxSolverThreads);
+  const int hw = static_cast<int>(std::thread::hardware_concurrency());
+  return std::clamp(hw, 1, kMaxSolverThreads);
+}
+
 StatusMessage ValidateRequest(const Request& request) {
   const ModelInfo* info = FindModelInfo(request.model);
   if (!info) {
@@ -47,14 +53,9 @@ StatusMessage ValidateRequest(const Request& request) {
   return Validate(request, ShapeOf(*info));
 }
 
-int SolverThreads(int configured) {
-  if (configured > 0) return std::min(configured, kMaxSolverThreads);
-  const int hw = static_cast<int>(std::thread::hardware_concurrency());
-  return std::clamp(hw, 1, kMaxSolverThreads);
-}
 
 struct Planner::Impl {
-  explicit Impl(PlannerConfig c) : config(std::move(c)), pool(SolverThreads(config.solver_threads)) {
+  explicit Impl(PlannerConfig c) : config(std::move(c)), pool(internal::SolverThreadsFor(config.solver_threads)) {
     for (int w = 0; w < pool.size(); ++w) riccati.push_back(MakeRiccatiOptimizer());
   }
 

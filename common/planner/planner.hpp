@@ -39,6 +39,11 @@ struct PlannerConfig {
 
 inline constexpr int kMaxSolverThreads = 16;
 
+namespace internal {
+/// The number of solver threads that PlannerConfig::solver_threads = n gives.
+int SolverThreadsFor(int n);
+}  // namespace internal
+
 class Planner {
  public:
   explicit Planner(PlannerConfig config = {});
