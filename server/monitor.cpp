@@ -82,14 +82,14 @@ struct ReplanMonitor::Impl {
       try {
         // Reports first, then plans: every plan delivered before a report is known when
         // that report is handled (a client reports only on plans it has received).
-        std::vector<dds::TrackingReport> batch;
-        reports.Take([&batch](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
-          batch.push_back(dds::ToTrackingReport(s));
+        std::vector<std::pair<dds::TrackingReport, std::string>> batch;
+        reports.Take([&](const tlqr_idl_TrackingReport& s, const dds_sample_info_t& info) {
+          batch.emplace_back(dds::ToTrackingReport(s), reports.WriterParticipant(info.publication_handle));
         });
         plans.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
           OnPlan(dds::ToPlanMessage(s));
         });
-        for (const auto& r : batch) OnReport(r);
+        for (const auto& [r, sender] : batch) OnReport(r, sender);
       } catch (const std::exception& e) {
         spdlog::warn("monitor: dropped a malformed sample: {}", e.what());
       }
@@ -126,7 +126,10 @@ struct ReplanMonitor::Impl {
     }
   }
 
-  void OnReport(const dds::TrackingReport& r) {
+  /// `sender`: the participant whose writer delivered the report. Only the participant that
+  /// requested the plan may steer it: a report under its client id from anyone else (plan ids
+  /// are readable on tlqr/plan) is dropped and counted.
+  void OnReport(const dds::TrackingReport& r, const std::string& sender) {
     std::optional<Request> request;
     dds::ReplanEvent event;
     {
@@ -136,6 +139,14 @@ struct ReplanMonitor::Impl {
       Track& t = it->second;
       const Plan& p = t.current.plan;
       if (r.plan_id != p.plan_id || r.revision != p.revision) return;
+      if (!t.current.requester.empty() && sender != t.current.requester) {
+        if (owner.foreign_reports_++ % 1000 == 0) {
+          spdlog::warn("monitor: dropped a tracking report under client id '{}' from participant "
+                       "{}, which did not request its plan ({} such reports so far)",
+                       r.client_id, sender.empty() ? "(unknown)" : sender, owner.foreign_reports_.load());
+        }
+        return;
+      }
       double measure = r.error, threshold = t.current.replan_threshold;
       if (!Measure(t.current, r, &measure, &threshold) || !(measure > threshold)) return;
       event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,
@@ -187,7 +198,8 @@ struct ReplanMonitor::Impl {
         plan.trigger_error = event.trigger_error;
         request.warm_start.reset();
         next = dds::PlanMessage{t.current.client_id, t.current.request_id, std::move(plan),
-                                t.current.replan_threshold, server_id, solves(), std::move(request)};
+                                t.current.replan_threshold, server_id, solves(), std::move(request),
+                                t.current.requester};
         t.current = *next;
       }
     }

@@ -7,7 +7,8 @@
 /// over the remaining horizon to the same goal, warm-started from the current plan's tail,
 /// and publishes revision + 1 starting at the reported step.
 ///
-/// Rules: reports about another plan or an older revision are ignored; at most one replan
+/// Rules: reports about another plan or an older revision are ignored, and so are reports
+/// whose writer belongs to another DDS participant than the one that requested the plan; at most one replan
 /// in flight per client; after a replan (or a failed one) the client is left alone for the
 /// cool-down; a replan whose plan was superseded meanwhile is dropped.
 
@@ -51,9 +52,12 @@ class ReplanMonitor {
   /// the solver pool before destroying the monitor.
   void Stop();
   std::uint64_t replans() const { return replans_.load(); }
+  /// Tracking reports dropped because their writer's participant did not request the plan.
+  std::uint64_t foreign_reports() const { return foreign_reports_.load(); }
 
  private:
-  std::atomic<std::uint64_t> replans_{0};  // before impl_: its thread counts here
+  std::atomic<std::uint64_t> replans_{0};  // before impl_: its threads count here
+  std::atomic<std::uint64_t> foreign_reports_{0};
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -102,6 +102,7 @@ struct Server::Impl {
       reply->request = m.request;
       reply->request.warm_start.reset();
     }
+    reply->requester = m.sender;
     if (keep != Keep::kBypass &&
         !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
@@ -173,10 +174,12 @@ struct Server::Impl {
 
   void TakeRequests() {
     if (!requests) return;
-    requests->Take([this](const tlqr_idl_PlanRequest& s, const dds_sample_info_t&) {
+    requests->Take([this](const tlqr_idl_PlanRequest& s, const dds_sample_info_t& info) {
       std::shared_ptr<const dds::RequestMessage> m;
       try {
-        m = std::make_shared<const dds::RequestMessage>(dds::ToRequestMessage(s));
+        dds::RequestMessage received = dds::ToRequestMessage(s);
+        received.sender = requests->WriterParticipant(info.publication_handle);
+        m = std::make_shared<const dds::RequestMessage>(std::move(received));
       } catch (const std::exception& e) {
         spdlog::warn("unreadable request dropped: {}", e.what());
         return;

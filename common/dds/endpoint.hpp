@@ -122,6 +122,22 @@ class Reader {
     }
   }
 
+  /// The DDS participant (GUID as 32 hex digits) of the matched writer that wrote a sample
+  /// (`info.publication_handle`); empty when that writer is no longer known. With DDS
+  /// Security the GUID is bound to the participant's authenticated identity.
+  std::string WriterParticipant(dds_instance_handle_t publication_handle) const {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_.get(), publication_handle);
+    if (e == nullptr) return {};
+    std::string hex(32, '0');
+    static constexpr char kDigits[] = "0123456789abcdef";
+    for (int i = 0; i < 16; ++i) {
+      hex[2 * i] = kDigits[e->participant_key.v[i] >> 4];
+      hex[2 * i + 1] = kDigits[e->participant_key.v[i] & 15];
+    }
+    dds_builtintopic_free_endpoint(e);
+    return hex;
+  }
+
   /// Triggers while the reader holds samples; attach it to a WaitSet.
   dds_entity_t read_condition() const { return read_condition_.get(); }
   dds_entity_t get() const { return reader_.get(); }

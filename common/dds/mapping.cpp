@@ -274,6 +274,7 @@ PlanSample::PlanSample(const PlanMessage& m) {
   s.replan_threshold = m.replan_threshold;
   s.server_id = Str(m.server_id);
   s.solves_total = m.solves_total;
+  s.requester = Str(m.requester);
   FillRequest(s.request, m.client_id, m.request_id, m.request, storage_);
   s.request.has_warm_start = false;
 }
@@ -285,6 +286,7 @@ PlanMessage ToPlanMessage(const tlqr_idl_Plan& s) {
   m.replan_threshold = s.replan_threshold;
   m.server_id = Text(s.server_id);
   m.solves_total = s.solves_total;
+  m.requester = Text(s.requester);
   m.request = ToRequest(s.request);
   Plan& p = m.plan;
   p.plan_id = Text(s.plan_id);

@@ -18,6 +18,8 @@ struct RequestMessage {
   std::string client_id;
   std::string request_id;  ///< unique per client; a retry reuses it
   Request request;
+  /// Not sent: set on receipt to the DDS participant (GUID, hex) whose writer delivered it.
+  std::string sender = {};
 };
 
 /// A plan as sent: the reply to (client_id, request_id), or a later revision of it.
@@ -29,6 +31,8 @@ struct PlanMessage {
   std::string server_id;         ///< who answered
   std::uint64_t solves_total = 0;  ///< the server's solve counter when it answered
   Request request;               ///< what was planned (warm_start dropped)
+  /// The participant (GUID, hex) that sent the request: only its tracking reports count.
+  std::string requester = {};
 };
 
 /// One executed step, client -> monitor.

@@ -488,20 +488,19 @@ TEST(Hostile, TrackingReportsUnderAnotherClientsIdWithAGuessedPlanIdAreIgnored) 
   EXPECT_EQ(events, 0) << "a spoofed report with a wrong plan id must not trigger a replan";
 }
 
-TEST(Hostile, SpoofedReportWithTheRightPlanIdReachesOnlyTheVictim) {
-  // Plan ids are not secrets (the spy reads them off tlqr/plan). Without DDS Security
-  // anyone can write a report under another client's id; the monitor cannot tell. What must
-  // hold even then: the attacker gets nothing, the victim's plans stay correct.
+TEST(Hostile, SpoofedReportWithTheRightPlanIdFromAnotherParticipantIsIgnored) {
+  // Plan ids are not secrets (the spy reads them off tlqr/plan): an attacker in its own DDS
+  // participant writes a report under the victim's client id and plan id. The monitor acts
+  // only on reports from the participant that requested the plan, so nothing happens; the
+  // victim's own report of the same deviation then does trigger a replan (the check is not
+  // simply blocking everything).
   const dds::Participant& p = *service->participant;
   client::Client victim(p, client::ClientOptions{"victim"});
   ASSERT_TRUE(victim.WaitForServer(milliseconds(10000)));
   const Request req = PaperRequest();
   const dds::PlanMessage plan = victim.RequestPlan(req);
   ASSERT_EQ(CheckPlan(req, plan), "");
-  dds::Topic<tlqr_idl_TrackingReport> topic(p);
-  dds::Writer<tlqr_idl_TrackingReport> writer(p, topic, dds::qos::Tracking());
-  ASSERT_TRUE(writer.WaitForReaders(1, milliseconds(10000)));
-  service->attacker->TakeEvents();
+  ASSERT_FALSE(plan.requester.empty()) << "the server records who requested the plan";
   dds::TrackingReport r;
   r.client_id = "victim";
   r.plan_id = plan.plan.plan_id;
@@ -510,21 +509,23 @@ TEST(Hostile, SpoofedReportWithTheRightPlanIdReachesOnlyTheVictim) {
   r.state = Eigen::Vector3d(plan.plan.nominal.states(0, 1), plan.plan.nominal.states(1, 1) - 0.2,
                             plan.plan.nominal.states(2, 1));
   r.error = 0.2 + plan.replan_threshold;
-  writer.Write(dds::TrackingSample(r).get());
-  const auto next = victim.WaitRevision(r.plan_id, 0, Clock::now() + milliseconds(5000));
-  if (next) {
-    std::printf("FINDING: a spoofed tracking report (another client's id, its plan id read off "
-                "tlqr/plan) made the monitor replan that client's plan (revision %d); only DDS "
-                "Security write access control keeps such writers out\n", next->plan.revision);
-    RecordProperty("spoofed_report_replanned", 1);
-    EXPECT_EQ(next->client_id, "victim");
-    EXPECT_EQ(next->plan.status, Status::kOk);
-    EXPECT_TRUE(next->plan.nominal.states.allFinite());
+  {
+    dds::Participant intruder(service->env.domain_options());
+    dds::Topic<tlqr_idl_TrackingReport> topic(intruder);
+    dds::Writer<tlqr_idl_TrackingReport> writer(intruder, topic, dds::qos::Tracking());
+    ASSERT_TRUE(writer.WaitForReaders(1, milliseconds(10000)));
+    for (int i = 0; i < 5; ++i) writer.Write(dds::TrackingSample(r).get());
+    ASSERT_TRUE(writer.WaitForAcks(milliseconds(5000))) << "the monitor received the spoofed reports";
+    EXPECT_FALSE(victim.WaitRevision(r.plan_id, 0, Clock::now() + milliseconds(2000)))
+        << "a report from another participant replanned the victim's plan";
   }
+  victim.Report(r);
+  const auto next = victim.WaitRevision(r.plan_id, 0, Clock::now() + milliseconds(10000));
+  ASSERT_TRUE(next) << "the victim's own report must still trigger a replan";
+  EXPECT_EQ(next->client_id, "victim");
+  EXPECT_EQ(next->plan.revision, 1);
+  EXPECT_EQ(next->requester, plan.requester) << "a revision keeps the requester";
   for (const auto& e : service->attacker->TakeEvents()) EXPECT_NE(e.client_id, "victim") << "event leaked to the attacker";
-  for (const auto& s : service->spy->seen()) {
-    if (s.plan_id == r.plan_id) EXPECT_EQ(s.client_id, "victim");
-  }
 }
 
 TEST(Hostile, MalformedReportsForOwnPlanNeverBreakTheMonitor) {
