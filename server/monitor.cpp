@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <deque>
+
 #include "dds/mapping.hpp"
 #include "dds/topics.hpp"
 #include "eval/replan_rule.hpp"
@@ -57,7 +59,9 @@ struct ReplanMonitor::Impl {
     dds::PlanMessage current;
     bool in_flight = false;
     Clock::time_point quiet_until{};
+    std::deque<std::pair<std::string, int>> seen;  ///< recent (plan id, revision), newest last
   };
+  static constexpr size_t kSeenPlans = 16;
   std::mutex mutex;
   std::map<std::string, Track> tracks;
   std::thread thread;
@@ -96,14 +100,19 @@ struct ReplanMonitor::Impl {
     }
   }
 
-  void OnPlan(dds::PlanMessage m) {
+  void OnPlan(const dds::PlanMessage& m) {
     if (!m.plan.ok()) return;
     std::lock_guard lock(mutex);
     auto [it, inserted] = tracks.try_emplace(m.client_id);
-    dds::PlanMessage& cur = it->second.current;
-    if (inserted || m.plan.plan_id != cur.plan.plan_id || m.plan.revision > cur.plan.revision) {
-      cur = std::move(m);
+    Track& t = it->second;
+    // A plan arrives twice when the server hands it over directly (Follow) and then over the
+    // topic: the second copy, or an older plan arriving late, must not replace a newer one.
+    for (const auto& [id, revision] : t.seen) {
+      if (id == m.plan.plan_id && revision >= m.plan.revision) return;
     }
+    t.seen.emplace_back(m.plan.plan_id, m.plan.revision);
+    if (t.seen.size() > kSeenPlans) t.seen.pop_front();
+    t.current = m;
   }
 
   // The reported error against the plan's threshold, or with replan_metric "mahalanobis"
@@ -201,6 +210,8 @@ struct ReplanMonitor::Impl {
                                 t.current.replan_threshold, server_id, solves(), std::move(request),
                                 t.current.requester};
         t.current = *next;
+        t.seen.emplace_back(next->plan.plan_id, next->plan.revision);
+        if (t.seen.size() > kSeenPlans) t.seen.pop_front();
       }
     }
     if (next) {
@@ -232,6 +243,8 @@ ReplanMonitor::ReplanMonitor(const dds::Participant& participant, MonitorConfig 
                                    std::move(solves), std::move(server_id))) {}
 
 ReplanMonitor::~ReplanMonitor() { Stop(); }
+
+void ReplanMonitor::Follow(const dds::PlanMessage& plan) { impl_->OnPlan(plan); }
 
 void ReplanMonitor::Stop() {
   if (!impl_->thread.joinable()) return;

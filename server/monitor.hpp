@@ -51,6 +51,8 @@ class ReplanMonitor {
   /// Stops following reports; replans in flight still publish when they finish, so drain
   /// the solver pool before destroying the monitor.
   void Stop();
+  /// Follows `plan` now, as if it had arrived on the plan topic (which it also will).
+  void Follow(const dds::PlanMessage& plan);
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.
   std::uint64_t foreign_reports() const { return foreign_reports_.load(); }

@@ -108,6 +108,9 @@ struct Server::Impl {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
       return;
     }
+    // The in-process monitor learns the plan before the client can report on it (over the
+    // plan topic a fast client's first report could overtake it and be ignored).
+    if (monitor) monitor->Follow(*reply);
     Publish(*reply);
   }
 
