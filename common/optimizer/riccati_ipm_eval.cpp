@@ -227,27 +227,32 @@ void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>&
   }
   if (terminal_ && ls) kkt_.r_T.setZero(), kkt_.nu_cur.setZero();
   if (terminal_ && !ls) kkt_.r_T = term, kkt_.nu_cur = it.nu;
+  if (kkt_.dyn_reg > 0)
+    for (int t = 0; t < K_; ++t) kkt_.lam_cur[t] = it.lam[t];
 }
 
 // Ipopt's inertia correction: delta_w = 0 first, then from 1e-4 (or a third of the last
 // one) up by 100 (first time) or 8 until the inertia is right; a singular terminal Schur
-// complement first gets delta_c = 1e-8 mu^(1/4) (Ipopt's perturbation of a rank-deficient
-// Jacobian), then delta_w too.
+// complement (rank-deficient Jacobian) first gets Ipopt's delta_c = 1e-8 mu^(1/4) on every
+// dynamics row (RiccatiKkt::dyn_reg), then delta_w too.
 template <int NX, int NU>
 bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(KktMode mode) {
   using Terminal = typename RiccatiKkt<NX, NU>::Terminal;
-  double delta = 0, dc = 0;
+  double delta = 0;
+  kkt_.dyn_reg = 0;
   for (;;) {
     Terminal tr = Terminal::kWrongInertia;
     if (kkt_.Factorize(delta)) {
-      tr = kkt_.FactorizeTerminal(dc);
-      if (tr == Terminal::kSingular && dc == 0) {
-        dc = 1e-8 * std::pow(std::max(mu_, 1e-12), 0.25);
-        tr = kkt_.FactorizeTerminal(dc);
+      tr = kkt_.FactorizeTerminal(0);
+      if (tr == Terminal::kSingular) {
+        // Ipopt's delta_c on every constraint row for a rank-deficient Jacobian (not for the
+        // least-squares multipliers, which Ipopt leaves at 0 then).
+        if (mode == KktMode::kLeastSquares) return false;
+        kkt_.dyn_reg = 1e-8 * std::pow(std::max(mu_, 1e-12), 0.25);
+        tr = kkt_.Factorize(delta) ? Terminal::kOk : Terminal::kWrongInertia;
       }
     }
     if (tr == Terminal::kOk) break;
-    // Ipopt's least-squares multipliers give up (and stay 0) on a singular system.
     if (mode != KktMode::kNewton) return false;
     if (delta == 0) delta = delta_w_last_ == 0 ? 1e-4 : std::max(1e-20, delta_w_last_ / 3);
     else delta *= (delta_w_last_ == 0 || 1e5 * delta_w_last_ < delta) ? 100 : 8;
@@ -255,7 +260,7 @@ bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(KktMode mode) {
   }
   delta_w_ = delta;
   if (delta > 0 && mode == KktMode::kNewton) delta_w_last_ = delta;
-  delta_c_ = dc;
+  delta_c_ = kkt_.dyn_reg;
   return true;
 }
 

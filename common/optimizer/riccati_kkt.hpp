@@ -15,6 +15,12 @@
 /// trajectory_optimizer.hpp (Lagrangian J + lam'(x_{t+1} - f)), lam_t = -dV_{t+1}/dx_{t+1}.
 /// The terminal multiplier nu enters through a Schur complement: dx_K = a + M nu with
 /// M = -sum Gamma' B Quu^{-1} B' Gamma <= 0, so the step exists whenever every Quu_t > 0.
+///
+/// With dyn_reg = delta_c > 0 (a terminal equality whose Jacobian is rank deficient) every
+/// dynamics row is regularized as Ipopt does, dx_{t+1} = A dx_t + B du_t + e_t +
+/// delta_c (lam_t - lam_cur_t), while dx_K = -r_T stays exact (Ipopt's fixed x_K): the
+/// sweep uses P~ = P (I + delta_c P)^{-1}, p~ = (I + delta_c P)^{-1} (p - delta_c P lam_cur),
+/// and P~_K = I / delta_c, p~_K = r_T / delta_c - lam_cur_{K-1}; no Schur complement.
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -99,6 +105,8 @@ class RiccatiKkt {
   std::vector<MatXX> Rx;
   bool use_rx = false;
   bool terminal = false;
+  double dyn_reg = 0;          ///< delta_c on every dynamics row (terminal only), see above
+  std::vector<VecX> lam_cur;   ///< K, the current dynamics multipliers (dyn_reg > 0)
   VecX r_T, nu_cur;
   // Outputs.
   std::vector<VecX> dx, lam;  ///< dx: K+1 (dx[0] = 0), lam: K
@@ -107,11 +115,12 @@ class RiccatiKkt {
 
  private:
   void Rollout();
+  void SolveRegularized();
   bool Invert(const MatUU& Q, MatUU& inv, bool allow_indefinite);
 
   int K_ = -1, nx_ = 0, nu_ = 0;
   double delta_c_ = 0;
-  std::vector<MatXX> P_, Gam_;
+  std::vector<MatXX> P_, Gam_, Pt_, G_;  // Pt_, G_: regularized transition (dyn_reg > 0)
   std::vector<VecX> p_;
   std::vector<MatUX> Kfb_, Knu_;
   std::vector<VecU> kff_;
@@ -143,6 +152,7 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
   mats(gu, K, nm, 1), mats(dx, K + 1, nx, 1), mats(lam, K, nx, 1), mats(du, K, nm, 1);
   mats(Rx, K + 1, nx, nx), mats(P_, K + 1, nx, nx), mats(Gam_, K + 1, nx, nx), mats(p_, K + 1, nx, 1);
   mats(Kfb_, K, nm, nx), mats(Knu_, K, nm, nx), mats(kff_, K, nm, 1), mats(Quu_inv_, K, nm, nm);
+  mats(Pt_, K + 1, nx, nx), mats(G_, K + 1, nx, nx), mats(lam_cur, K, nx, 1);
   llt_.compute(MatUU::Identity(nm, nm));
   schur_.compute(MatXX::Identity(nx, nx));
   Sinv_.setZero(nx, nx);
@@ -216,19 +226,34 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
     Gam_[K_].setIdentity(nx_, nx_);
     M_.setZero(nx_, nx_);
   }
+  const bool soft = terminal && dyn_reg > 0;
   for (int t = K_ - 1; t >= 0; --t) {
     // Q = H + [A B]' P [A B], one product over the stacked Jacobian.
-    PAB_.noalias() = P_[t + 1] * AB[t];
+    if (soft) {
+      if (t + 1 == K_) {
+        Pt_[K_].setIdentity(nx_, nx_);
+        Pt_[K_] /= dyn_reg;
+      } else {
+        S_ = P_[t + 1] * dyn_reg;
+        S_.diagonal().array() += 1.0;
+        G_[t + 1] = S_.inverse();
+        Pt_[t + 1].noalias() = P_[t + 1] * G_[t + 1];
+        Pt_[t + 1] = 0.5 * (Pt_[t + 1] + Pt_[t + 1].transpose()).eval();
+      }
+      PAB_.noalias() = Pt_[t + 1] * AB[t];
+    } else {
+      PAB_.noalias() = P_[t + 1] * AB[t];
+    }
     Qzz_ = H[t];
     Qzz_.diagonal().array() += delta_w;
     if (use_rx && delta_w > 0 && t > 0)
       Qzz_.template topLeftCorner<NX, NX>(nx_, nx_) += delta_w * Rx[t];
     Qzz_.noalias() += AB[t].transpose() * PAB_;
     Quu_ = Qzz_.template bottomRightCorner<NU, NU>(nu_, nu_);
-    if (!Invert(Quu_, Quu_inv_[t], terminal) || neg_ > nx_) return false;
+    if (!Invert(Quu_, Quu_inv_[t], terminal && !soft) || neg_ > nx_) return false;
     Qux_ = Qzz_.template bottomLeftCorner<NU, NX>(nu_, nx_);
     Kfb_[t].noalias() = -Quu_inv_[t] * Qux_;
-    if (terminal) {
+    if (terminal && !soft) {
       BtG_.noalias() = B(t).transpose() * Gam_[t + 1];
       Knu_[t].noalias() = -Quu_inv_[t] * BtG_;
       M_.noalias() += BtG_.transpose() * Knu_[t];
@@ -248,7 +273,7 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
 template <int NX, int NU>
 typename RiccatiKkt<NX, NU>::Terminal RiccatiKkt<NX, NU>::FactorizeTerminal(double delta_c) {
   delta_c_ = delta_c;
-  if (!terminal) return Terminal::kOk;
+  if (!terminal || dyn_reg > 0) return Terminal::kOk;
   S_ = M_;
   S_.diagonal().array() -= delta_c;
   schur_.compute(S_);
@@ -277,7 +302,50 @@ void RiccatiKkt<NX, NU>::Rollout() {
 }
 
 template <int NX, int NU>
+void RiccatiKkt<NX, NU>::SolveRegularized() {
+  p_[K_] = gx[K_];
+  for (int t = K_ - 1; t >= 0; --t) {
+    // p~_{t+1}, into pe_, then pe_ += P~ e.
+    if (t + 1 == K_) {
+      pe_ = r_T / dyn_reg - lam_cur[K_ - 1];
+    } else {
+      rhs_ = p_[t + 1];
+      rhs_.noalias() -= dyn_reg * (P_[t + 1] * lam_cur[t]);
+      pe_.noalias() = G_[t + 1] * rhs_;
+    }
+    pe_.noalias() += Pt_[t + 1] * e[t];
+    qz_.noalias() = AB[t].transpose() * pe_;
+    qu_ = gu[t] + Tail<NU>(qz_, nu_);
+    kff_[t].noalias() = -Quu_inv_[t] * qu_;
+    if (t == 0) break;
+    p_[t] = gx[t] + Head<NX>(qz_, nx_);
+    p_[t].noalias() += Kfb_[t].transpose() * qu_;
+  }
+  dx[0].setZero(nx_);
+  for (int t = 0; t < K_; ++t) {
+    du[t] = kff_[t];
+    du[t].noalias() += Kfb_[t] * dx[t];
+    pe_ = e[t];  // y = A dx + B du + e
+    pe_.noalias() += A(t) * dx[t];
+    pe_.noalias() += B(t) * du[t];
+    if (t + 1 == K_) {
+      dx[K_] = -r_T;
+      lam[t] = lam_cur[t] + (dx[K_] - pe_) / dyn_reg;
+    } else {
+      rhs_ = pe_ - dyn_reg * (p_[t + 1] + lam_cur[t]);
+      dx[t + 1].noalias() = G_[t + 1] * rhs_;
+      lam[t] = -p_[t + 1];
+      lam[t].noalias() -= P_[t + 1] * dx[t + 1];
+    }
+  }
+  // The x_K row: HK dx_K + lam_{K-1} + nu = -gx_K.
+  nu = -gx[K_] - lam[K_ - 1];
+  nu.noalias() -= HK * dx[K_];
+}
+
+template <int NX, int NU>
 void RiccatiKkt<NX, NU>::Solve() {
+  if (terminal && dyn_reg > 0) return SolveRegularized();
   p_[K_] = gx[K_];
   for (int t = K_ - 1; t >= 0; --t) {
     pe_ = p_[t + 1];

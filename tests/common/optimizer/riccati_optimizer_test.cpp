@@ -319,6 +319,12 @@ std::vector<CrossCase> CrossCases() {
   Request term = testing::PaperRequest();
   term.terminal_equality = true;
   cases.push_back({"terminal", term, "interpolate"});
+  // From zero controls the car cannot move sideways: the Jacobian is rank deficient at the
+  // start and Ipopt regularizes every constraint row (delta_c), as the backend does.
+  cases.push_back({"terminal_zero", term, "zero"});
+  Request term_k50_zero = WithHorizon(50);
+  term_k50_zero.terminal_equality = true;
+  cases.push_back({"terminal_K50_zero", term_k50_zero, "zero"});
   Request term_obs = obs;
   term_obs.terminal_equality = true;
   cases.push_back({"terminal_obstacles", term_obs, "interpolate"});
