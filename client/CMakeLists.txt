@@ -3,6 +3,7 @@
 add_library(tlqr_client_lib STATIC
   client.cpp
   run.cpp
+  status.cpp
 )
 target_include_directories(tlqr_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tlqr_client_lib

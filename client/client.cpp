@@ -13,12 +13,15 @@
 #include <thread>
 
 #include "dds/mapping.hpp"
+#include "dds/server_directory.hpp"
 #include "dds/topics.hpp"
 
 namespace tlqr::client {
 
 namespace {
-constexpr dds_attach_t kPlans = 1, kEvents = 2, kStop = 3;
+constexpr dds_attach_t kPlans = 1, kEvents = 2, kStop = 3, kStatus = 4;
+// How often a waiting request checks that its server is still live (takeover latency).
+constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
 constexpr size_t kMaxReplies = 4096;  // request ids (and plan ids) remembered, oldest dropped first
 /// Resend interval: the timeout's share per attempt, but from 250 ms doubling to at most 1 s.
 constexpr auto kFirstResend = std::chrono::milliseconds(250);
@@ -66,6 +69,7 @@ struct Client::Impl {
   std::atomic<bool> report_reader_matched{false};
   std::optional<dds::Reader<tlqr_idl_Plan>> plans;
   std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
+  dds::ServerDirectory directory;
   dds::GuardCondition stop;
 
   mutable std::mutex mutex;
@@ -78,13 +82,14 @@ struct Client::Impl {
   std::optional<dds::PlanMessage> latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
+  std::map<std::string, std::string> targets;  // request id -> server it was last sent to
   std::thread thread;
 
   Impl(const dds::Participant& p, ClientOptions o)
       : id(o.client_id.empty() ? NewId() : o.client_id), options(std::move(o)), participant(p),
         request_topic(p), plan_topic(p), report_topic(p), event_topic(p),
         requests(p, request_topic, dds::qos::RequestWriter()),
-        reports(p, report_topic, dds::qos::Tracking()), stop(p) {
+        reports(p, report_topic, dds::qos::Tracking()), directory(p), stop(p) {
     // Filters on this client's own topic objects: other clients' plans never reach us.
     plan_topic.SetFilter(&SameClient<tlqr_idl_Plan>, &id);
     event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
@@ -102,9 +107,11 @@ struct Client::Impl {
     dds::WaitSet waitset(participant);
     waitset.Attach(plans->read_condition(), kPlans);
     waitset.Attach(events->read_condition(), kEvents);
+    waitset.Attach(directory.read_condition(), kStatus);
     waitset.Attach(stop.get(), kStop);
     while (!stop.triggered()) {
       waitset.WaitForever();
+      directory.Poll();
       plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
         try {
           OnPlan(dds::ToPlanMessage(s));
@@ -128,6 +135,17 @@ struct Client::Impl {
     replies.erase(request_id);
     reply_counts.erase(request_id);
     // Its place in reply_order goes when it reaches the front.
+  }
+
+  /// The owner of this client (membership.hpp): the server of its latest plan while it
+  /// lives, else the rendezvous winner; empty when no server status is known (old servers).
+  std::string Owner() const {
+    std::string sticky;
+    {
+      std::lock_guard lock(mutex);
+      if (latest) sticky = latest->server_id;
+    }
+    return directory.membership().Owner(id, sticky, Clock::now());
   }
 
   void OnPlan(dds::PlanMessage m) {
@@ -168,14 +186,50 @@ bool Client::WaitForServer(std::chrono::milliseconds timeout) {
   const bool ok = impl_->requests.WaitForReaders(1, timeout) &&
                   impl_->plans->WaitForWriters(
                       1, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+  // Scale-out: the servers' statuses (transient-local) come with discovery; wait briefly
+  // for one so the first request is addressed to its owner (else it goes untargeted).
+  while (ok && impl_->directory.membership().Live(Clock::now()).empty() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   impl_->server_seen = ok;
   return ok;
 }
 
 std::string Client::Send(const Request& request, const std::string& request_id) {
-  dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request};
+  dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request,
+                        impl_->Owner()};
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->targets[m.request_id] = m.target_server;
+    if (impl_->targets.size() > kMaxReplies) impl_->targets.erase(impl_->targets.begin());
+  }
   impl_->requests.Write(dds::RequestSample(m).get());
   return m.request_id;
+}
+
+std::string Client::Owner() const { return impl_->Owner(); }
+
+std::vector<std::pair<dds::ServerStatus, bool>> Client::Servers() const {
+  return impl_->directory.membership().Servers(Clock::now());
+}
+
+std::optional<dds::PlanMessage> Client::WaitReplyOrTakeover(const Request& request,
+                                                            const std::string& request_id,
+                                                            Clock::time_point deadline) {
+  for (;;) {
+    const auto slice = std::min(deadline, Clock::now() + kMembershipCheck);
+    if (auto reply = WaitReply(request_id, slice)) return reply;
+    if (Clock::now() >= deadline) return std::nullopt;
+    std::string target;
+    {
+      std::lock_guard lock(impl_->mutex);
+      target = impl_->targets[request_id];
+    }
+    // The server this request went to left the set (died, cut off, draining): send it again,
+    // same id, to the new owner, which republishes the reply if one exists.
+    const std::string owner = impl_->Owner();
+    if (!target.empty() && !owner.empty() && owner != target) Send(request, request_id);
+  }
 }
 
 std::optional<dds::PlanMessage> Client::WaitReply(const std::string& request_id,
@@ -220,7 +274,7 @@ dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOption
     id = Send(request, id);
     ++sent;
     const auto until = options.retries <= 0 ? deadline : std::min(deadline, Clock::now() + interval);
-    if (auto reply = WaitReply(id, until)) {
+    if (auto reply = WaitReplyOrTakeover(request, id, until)) {
       impl_->Forget(id);  // answered: the caller has it (a late duplicate is dropped in time)
       return *reply;
     }

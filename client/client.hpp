@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dds/messages.hpp"
@@ -53,10 +54,21 @@ class Client {
   /// message saying so. The reply is not kept (ReplyCount of its id is 0 afterwards).
   dds::PlanMessage RequestPlan(const Request& request, const RequestOptions& options = {});
 
-  /// Waits (once) until a server's request reader and plan writer are matched.
+  /// Waits (once) until a server's request reader and plan writer are matched (and, within
+  /// the same timeout, until a server's status says which servers are live).
   bool WaitForServer(std::chrono::milliseconds timeout);
-  /// Writes the request once; returns its id (`request_id` or a new one).
+  /// Writes the request once, addressed to Owner(); returns its id (`request_id` or a new one).
   std::string Send(const Request& request, const std::string& request_id = {});
+  /// WaitReply(), but when the server the request went to leaves the live set meanwhile,
+  /// the request is sent again (same id) to the new owner at once.
+  std::optional<dds::PlanMessage> WaitReplyOrTakeover(const Request& request,
+                                                      const std::string& request_id,
+                                                      Clock::time_point deadline);
+  /// Scale-out (issue 8, membership.hpp): the server that owns this client now (the server
+  /// of its latest plan while it lives, else the rendezvous winner); empty = none known.
+  std::string Owner() const;
+  /// Every server heard of, with its latest status and whether it is live now.
+  std::vector<std::pair<dds::ServerStatus, bool>> Servers() const;
   /// The first reply to `request_id`, waiting until `deadline`; nullopt on timeout.
   std::optional<dds::PlanMessage> WaitReply(const std::string& request_id, Clock::time_point deadline);
   /// How many replies arrived for `request_id` so far (a retry answered again counts twice).

@@ -6,12 +6,14 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "client.hpp"
 #include "evaluate_command.hpp"
 #include "io/json_io.hpp"
 #include "planner/planner.hpp"
 #include "run.hpp"
+#include "status.hpp"
 
 namespace {
 
@@ -56,9 +58,16 @@ int main(int argc, char** argv) {
     sub->add_option("request", request_path, "request JSON")->required();
     sub->add_option("-o,--output", out_path, "plan JSON (default: standard output)");
   }
-  for (auto* sub : {plan, run}) {
+  auto* status = app.add_subcommand("status", "list the live tlqr_server instances of the domain with their load");
+  bool status_json = false, status_all = false;
+  int status_wait_ms = 1500;
+  status->add_flag("--json", status_json, "JSON instead of a table");
+  status->add_flag("--all", status_all, "also servers that left (dead, draining)");
+  status->add_option("--wait-ms", status_wait_ms, "how long to listen for statuses");
+  for (auto* sub : {plan, run, status}) {
     sub->add_option("--dds-config", domain.config_file, "Cyclone DDS XML (else CYCLONEDDS_URI, else built-in loopback)");
     sub->add_option("--domain", domain.domain, "DDS domain id");
+    if (sub == status) continue;
     sub->add_option("--timeout-ms", timeout_ms, "total wait for the reply");
     sub->add_option("--retries", retries,
                     "0 = send once; else resend (same request id) until the timeout, 250 ms apart "
@@ -81,6 +90,25 @@ int main(int argc, char** argv) {
   auto* evaluate = client::AddEvaluateCommand(app, evaluate_options);
   CLI11_PARSE(app, argc, argv);
   if (evaluate->parsed()) return client::RunEvaluate(evaluate_options);
+  if (status->parsed()) {
+    try {
+      dds::Participant participant(domain);
+      client::Client c(participant, {client_id});
+      c.WaitForServer(std::chrono::milliseconds(status_wait_ms));
+      // Statuses are periodic: listen a little longer so every live server is heard.
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::min(status_wait_ms, 700)));
+      client::ServerList servers;
+      for (auto& s : c.Servers()) {
+        if (s.second || status_all) servers.push_back(std::move(s));
+      }
+      std::cout << (status_json ? client::ServersJson(servers) : client::ServersTable(servers));
+      if (status_json) std::cout << "\n";
+      return servers.empty() ? 5 : 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tlqr_client: %s\n", e.what());
+      return 1;
+    }
+  }
 
   Plan result;
   try {

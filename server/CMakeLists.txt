@@ -5,6 +5,7 @@ add_library(tlqr_server_lib STATIC
   codec.cpp
   config.cpp
   monitor.cpp
+  plan_store.cpp
   request_cache.cpp
   server.cpp
   signals.cpp

@@ -100,6 +100,8 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.Get("cache_bytes", c.cache_bytes);
     s.Get("log_level", c.log_level);
     s.GetMs("status_period_ms", c.status_period);
+    s.GetMs("lease_ms", c.lease);
+    s.GetMs("client_idle_ms", c.client_idle);
     s.GetMs("drain_grace_ms", c.drain_grace);
     s.RejectUnknown();
   }

@@ -29,7 +29,14 @@ struct ServerConfig {
   MonitorConfig monitor;
   bool monitor_only = false;       ///< no request service: only the replanning monitor
   std::string log_level = "info";  ///< trace, debug, info, warn, error, off
-  std::chrono::milliseconds status_period{1000};  ///< tlqr/server_status publication
+  std::chrono::milliseconds status_period{500};  ///< tlqr/server_status publication
+  /// Scale-out (issue 8): the liveliness lease of this server's status writer; peers drop
+  /// the server from the routing set when no status arrived for this long. Keep it at
+  /// least 2 status periods.
+  std::chrono::milliseconds lease{2000};
+  /// Plan instances (one per client id) of clients with no plan and no request for this
+  /// long are unregistered and forgotten (bounded memory and late-joiner durability).
+  std::chrono::milliseconds client_idle{600000};
   std::chrono::milliseconds drain_grace{200};  ///< after a signal, late requests get `busy`
 };
 

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   bool worker = false, no_monitor = false;
   int worker_fd = -1;
   int64_t cooldown_ms = c.monitor.cooldown.count(), grace_ms = c.pool.grace.count();
+  int64_t lease_ms = c.lease.count(), status_ms = c.status_period.count(),
+          idle_ms = c.client_idle.count();
   std::string config_file;
   CLI::App app{"tlqr_server: T-LQR planning service over DDS"};
   app.add_option("--config", config_file, "TOML configuration file");
@@ -52,13 +54,23 @@ int main(int argc, char** argv) {
   app.add_option("--max-iterations", c.pool.planner.max_iterations, "default iteration limit");
   app.add_option("--tolerance", c.pool.planner.tolerance, "optimizer tolerance");
   app.add_option("--log-level", c.log_level, "trace, debug, info, warn, error, off");
+  app.add_option("--lease-ms", lease_ms, "liveliness lease: peers drop this server after this long silent");
+  app.add_option("--status-period-ms", status_ms, "status publication period (at most lease/2)");
+  app.add_option("--client-idle-ms", idle_ms, "forget (unregister) clients idle this long");
   app.add_flag("--worker", worker, "internal: run as a solver worker")->group("");
   app.add_option("--worker-fd", worker_fd, "internal: the worker's socket")->group("");
   try {
     if (const std::string path = ConfigPath(argc, argv); !path.empty()) LoadConfigFile(path, c);
     cooldown_ms = c.monitor.cooldown.count();
     grace_ms = c.pool.grace.count();
+    lease_ms = c.lease.count();
+    status_ms = c.status_period.count();
+    idle_ms = c.client_idle.count();
     app.parse(argc, argv);
+    if (lease_ms <= 0 || status_ms <= 0 || 2 * status_ms > lease_ms) {
+      throw std::runtime_error("--status-period-ms: must be positive and at most half of --lease-ms (" +
+                               std::to_string(lease_ms) + "); raise the lease or publish more often");
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
@@ -68,6 +80,9 @@ int main(int argc, char** argv) {
   if (worker) return RunWorker(worker_fd, c.pool.planner);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);
+  c.lease = std::chrono::milliseconds(lease_ms);
+  c.status_period = std::chrono::milliseconds(status_ms);
+  c.client_idle = std::chrono::milliseconds(idle_ms);
   if (no_monitor) c.monitor.enabled = false;
   spdlog::set_default_logger(spdlog::stderr_color_mt("tlqr_server"));
   spdlog::set_level(spdlog::level::from_str(c.log_level));

@@ -45,6 +45,7 @@ struct ReplanMonitor::Impl {
   Submit submit;
   Solves solves;
   std::string server_id;
+  Owns owns;
   dds::Topic<tlqr_idl_Plan> plan_topic;
   dds::Topic<tlqr_idl_TrackingReport> report_topic;
   dds::Topic<tlqr_idl_ReplanEvent> event_topic;
@@ -60,6 +61,8 @@ struct ReplanMonitor::Impl {
     bool in_flight = false;
     Clock::time_point quiet_until{};
     std::deque<std::pair<std::string, int>> seen;  ///< recent (plan id, revision), newest last
+    Clock::time_point active = Clock::now();
+    bool written = false;  // this monitor's writer holds the client's instance
   };
   static constexpr size_t kSeenPlans = 16;
   std::mutex mutex;
@@ -67,8 +70,9 @@ struct ReplanMonitor::Impl {
   std::thread thread;
 
   Impl(ReplanMonitor& o, const dds::Participant& p, MonitorConfig c, Submit s, Solves n,
-       std::string id)
+       std::string id, Owns w)
       : owner(o), config(c), submit(std::move(s)), solves(std::move(n)), server_id(std::move(id)),
+        owns(std::move(w)),
         plan_topic(p), report_topic(p), event_topic(p),
         plans(p, plan_topic, dds::qos::PlanReader()),
         reports(p, report_topic, dds::qos::Tracking()),
@@ -105,6 +109,7 @@ struct ReplanMonitor::Impl {
     std::lock_guard lock(mutex);
     auto [it, inserted] = tracks.try_emplace(m.client_id);
     Track& t = it->second;
+    t.active = Clock::now();
     // A plan arrives twice when the server hands it over directly (Follow) and then over the
     // topic: the second copy, or an older plan arriving late, must not replace a newer one.
     for (const auto& [id, revision] : t.seen) {
@@ -146,6 +151,7 @@ struct ReplanMonitor::Impl {
       auto it = tracks.find(r.client_id);
       if (it == tracks.end()) return;
       Track& t = it->second;
+      t.active = Clock::now();
       const Plan& p = t.current.plan;
       if (r.plan_id != p.plan_id || r.revision != p.revision) return;
       if (!t.current.requester.empty() && sender != t.current.requester) {
@@ -156,6 +162,7 @@ struct ReplanMonitor::Impl {
         }
         return;
       }
+      if (owns && !owns(t.current)) return;  // another live server follows this client
       double measure = r.error, threshold = t.current.replan_threshold;
       if (!Measure(t.current, r, &measure, &threshold) || !(measure > threshold)) return;
       event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,
@@ -212,6 +219,7 @@ struct ReplanMonitor::Impl {
         t.current = *next;
         t.seen.emplace_back(next->plan.plan_id, next->plan.revision);
         if (t.seen.size() > kSeenPlans) t.seen.pop_front();
+        t.written = true;
       }
     }
     if (next) {
@@ -238,9 +246,39 @@ struct ReplanMonitor::Impl {
 };
 
 ReplanMonitor::ReplanMonitor(const dds::Participant& participant, MonitorConfig config,
-                             Submit submit, Solves solves, std::string server_id)
+                             Submit submit, Solves solves, std::string server_id, Owns owns)
     : impl_(std::make_unique<Impl>(*this, participant, config, std::move(submit),
-                                   std::move(solves), std::move(server_id))) {}
+                                   std::move(solves), std::move(server_id), std::move(owns))) {}
+
+void ReplanMonitor::Sweep(std::chrono::milliseconds idle) {
+  std::vector<std::string> unregister;
+  {
+    std::lock_guard lock(impl_->mutex);
+    const auto now = Clock::now();
+    for (auto it = impl_->tracks.begin(); it != impl_->tracks.end();) {
+      if (!it->second.in_flight && now - it->second.active >= idle) {
+        if (it->second.written) unregister.push_back(it->first);
+        it = impl_->tracks.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (const auto& id : unregister) {
+    dds::PlanMessage key;
+    key.client_id = id;
+    try {
+      impl_->plan_writer.Unregister(dds::PlanSample(key).get());
+    } catch (const std::exception& e) {
+      spdlog::warn("monitor: unregister {}: {}", id, e.what());
+    }
+  }
+}
+
+std::size_t ReplanMonitor::clients() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->tracks.size();
+}
 
 ReplanMonitor::~ReplanMonitor() { Stop(); }
 

@@ -11,6 +11,12 @@
 /// whose writer belongs to another DDS participant than the one that requested the plan; at most one replan
 /// in flight per client; after a replan (or a failed one) the client is left alone for the
 /// cool-down; a replan whose plan was superseded meanwhile is dropped.
+///
+/// Several servers (issue 8): every monitor follows every client's latest plan (the plan
+/// topic carries plans of all servers), but only the owner of a client (Owns: the server of
+/// its latest revision while it lives, else the rendezvous winner) handles its reports, so a
+/// dead server's clients are replanned by the server that takes them over, from the plan
+/// it already holds.
 
 #include <atomic>
 #include <chrono>
@@ -41,9 +47,12 @@ class ReplanMonitor {
   using Submit = std::function<bool(SolveJob, WorkerPool::Done)>;
   /// The server's solve counter, stamped on published plans.
   using Solves = std::function<std::uint64_t()>;
+  /// Scale-out (issue 8): true when this server owns the client of `current` (its latest
+  /// plan revision), i.e. handles its reports; by default every client is ours.
+  using Owns = std::function<bool(const dds::PlanMessage& current)>;
 
   ReplanMonitor(const dds::Participant& participant, MonitorConfig config, Submit submit,
-                Solves solves, std::string server_id);
+                Solves solves, std::string server_id, Owns owns = {});
   ~ReplanMonitor();
   ReplanMonitor(const ReplanMonitor&) = delete;
   ReplanMonitor& operator=(const ReplanMonitor&) = delete;
@@ -56,6 +65,12 @@ class ReplanMonitor {
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.
   std::uint64_t foreign_reports() const { return foreign_reports_.load(); }
+  /// Forgets clients with no plan and no report for `idle` (issue 3 ii); the monitor's plan
+  /// writer unregisters their instances. Safe from any thread.
+  void Sweep(std::chrono::milliseconds idle);
+  std::uint64_t replans() const { return replans_.load(); }
+  /// Clients followed now.
+  std::size_t clients() const;
 
  private:
   std::atomic<std::uint64_t> replans_{0};  // before impl_: its threads count here

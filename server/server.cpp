@@ -2,12 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
+#include <set>
 #include <stdexcept>
 
 #include "codec.hpp"
 #include "dds/mapping.hpp"
+#include "dds/server_directory.hpp"
 #include "dds/topics.hpp"
 #include "monitor.hpp"
+#include "plan_store.hpp"
 #include "planner/planner.hpp"
 #include "request_cache.hpp"
 
@@ -15,7 +20,7 @@ namespace tlqr::server {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr dds_attach_t kRequests = 1, kStop = 2;
+constexpr dds_attach_t kRequests = 1, kStop = 2, kPlans = 3, kStatus = 4;
 constexpr const char* kVersion = "0.1.0";
 
 /// How a reply touches the idempotency cache.
@@ -44,11 +49,21 @@ struct Server::Impl {
   std::optional<dds::Reader<tlqr_idl_PlanRequest>> requests;
   dds::Writer<tlqr_idl_Plan> plans;
   dds::Writer<tlqr_idl_ServerStatus> status;
+  dds::Reader<tlqr_idl_Plan> plan_reader;  // every server's plans: the PlanStore
+  dds::ServerDirectory directory;          // the live servers
   dds::GuardCondition stop;
   RequestCache cache;
+  PlanStore store;
+  std::mutex written_mutex;
+  std::map<std::string, Clock::time_point> written;  // clients this server's writer holds
+  std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
+  std::uint64_t last_solves = 0;
+  Clock::time_point last_status_time = Clock::now();
+  double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
   std::atomic<bool> draining{false};
-  std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0};
+  std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
+      ignored_total{0};
 
   explicit Impl(ServerConfig c)
       : config(std::move(c)),
@@ -59,14 +74,19 @@ struct Server::Impl {
         // all being solved, and a margin for busy replies (qos.hpp).
         plans(participant, plan_topic,
               dds::qos::PlanWriter(pool->capacity() + 2 * pool->workers() + 64)),
-        status(participant, status_topic, dds::qos::ServerStatus()),
+        status(participant, status_topic, dds::qos::ServerStatus(config.lease)),
+        plan_reader(participant, plan_topic, dds::qos::PlanReader()),
+        directory(participant),
         stop(participant),
         cache(config.cache_entries, config.cache_bytes) {
     if (config.monitor.enabled || config.monitor_only) {
       monitor = std::make_unique<ReplanMonitor>(
           participant, config.monitor,
           [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
-          [this] { return pool->solves(); }, config.server_id);
+          [this] { return pool->solves(); }, config.server_id,
+          [this](const dds::PlanMessage& current) {
+            return config.monitor_only || Owner(current.client_id, current.server_id) == config.server_id;
+          });
     }
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
     spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
@@ -77,7 +97,31 @@ struct Server::Impl {
 
   std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
 
+  /// The ownership rule of membership.hpp over the live servers, this one included while it
+  /// serves (its own status may not have come back yet).
+  std::string Owner(const std::string& client_id, const std::string& sticky) const {
+    std::vector<std::string> live = directory.membership().Live(Clock::now());
+    if (!draining && !config.monitor_only &&
+        !std::binary_search(live.begin(), live.end(), config.server_id)) {
+      live.insert(std::upper_bound(live.begin(), live.end(), config.server_id), config.server_id);
+    }
+    if (!sticky.empty() && std::binary_search(live.begin(), live.end(), sticky)) return sticky;
+    return dds::RendezvousOwner(client_id, live);
+  }
+
+  /// Routing: a request addressed to a server is that server's alone; an untargeted one
+  /// (an older client) is answered by the owner in this server's view.
+  bool Mine(const dds::RequestMessage& m) const {
+    if (!m.target_server.empty()) return m.target_server == config.server_id;
+    const std::string owner = Owner(m.client_id, store.LatestServer(m.client_id));
+    return owner == config.server_id || owner.empty();  // empty: none live (draining), say busy
+  }
+
   void Publish(const dds::PlanMessage& m) {
+    {
+      std::lock_guard lock(written_mutex);
+      written[m.client_id] = Clock::now();
+    }
     plans.Write(dds::PlanSample(m).get());
     ++replies_total;
     spdlog::debug("reply {}/{}: {} ({})", m.client_id, m.request_id, ToString(m.plan.status),
@@ -148,6 +192,14 @@ struct Server::Impl {
       case RequestCache::Lookup::kNew:
         break;
     }
+    // A retry that reaches a new owner (its first server died or left): the reply that is
+    // already on the plan topic is the answer; solving anew could give a different plan.
+    if (auto existing = store.Reply(m->client_id, m->request_id)) {
+      spdlog::info("retry {}/{}: republishing the reply of {} ({})", m->client_id, m->request_id,
+                   existing->server_id, existing->plan.plan_id);
+      if (cache.Finish(m->client_id, m->request_id, existing, true)) Publish(*existing);
+      return;
+    }
     if (draining) {
       throw Rejection(Status::kBusy, "server is shutting down; retry (another server may answer)",
                       Keep::kForget);
@@ -187,8 +239,81 @@ struct Server::Impl {
         spdlog::warn("unreadable request dropped: {}", e.what());
         return;
       }
+      store.Touch(m->client_id, Clock::now());
+      if (!Mine(*m)) {
+        ++ignored_total;
+        spdlog::trace("request {}/{} left to {}", m->client_id, m->request_id,
+                      m->target_server.empty() ? "its owner" : m->target_server);
+        return;
+      }
       OnRequest(m);
     });
+  }
+
+  void TakePlans() {
+    plan_reader.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+      try {
+        store.Add(dds::ToPlanMessage(s), Clock::now());
+      } catch (const std::exception& e) {
+        spdlog::warn("unreadable plan ignored: {}", e.what());
+      }
+    });
+  }
+
+  /// Takeover: the latest plans of clients whose server left the set and that this server
+  /// now owns are republished by this server's writer, so that they stay on the topic for
+  /// late joiners (a restarted server, a reconnecting client) after their writer is gone.
+  void AdoptOrphans() {
+    if (config.monitor_only || draining) return;
+    const auto now = Clock::now();
+    auto gone = [&](const std::string& id) {
+      return id != config.server_id && !directory.membership().IsLive(id, now);
+    };
+    for (const auto& p : store.Orphans(gone)) {
+      if (Owner(p->client_id, {}) != config.server_id) continue;
+      auto key = std::make_pair(p->client_id, p->plan.plan_id + "@" + std::to_string(p->plan.revision));
+      if (!adopted.insert(key).second) continue;
+      spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
+                   p->plan.revision, p->server_id);
+      try {
+        Publish(*p);
+      } catch (const std::exception& e) {
+        spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
+      }
+    }
+  }
+
+  /// Issue 3 (ii): clients idle for client_idle are forgotten and this writer unregisters
+  /// their plan instance (unregister, not dispose: another server's copy stays valid).
+  void SweepIdle() {
+    const auto now = Clock::now();
+    for (const auto& id : store.Sweep(now, config.client_idle)) {
+      for (auto it = adopted.begin(); it != adopted.end();) {
+        it = it->first == id ? adopted.erase(it) : std::next(it);
+      }
+    }
+    std::vector<std::string> idle;
+    {
+      std::lock_guard lock(written_mutex);
+      for (auto it = written.begin(); it != written.end();) {
+        if (now - it->second >= config.client_idle && !store.Latest(it->first)) {
+          idle.push_back(it->first);
+          it = written.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (const auto& id : idle) {
+      dds::PlanMessage key;
+      key.client_id = id;
+      try {
+        plans.Unregister(dds::PlanSample(key).get());
+        spdlog::debug("client {} idle: plan instance unregistered", id);
+      } catch (const std::exception& e) {
+        spdlog::warn("unregister {}: {}", id, e.what());
+      }
+    }
   }
 
   void PublishStatus() {
@@ -205,6 +330,22 @@ struct Server::Impl {
     s.busy_total = busy_total;
     s.replans_total = monitor ? monitor->replans() : 0;
     s.draining = draining;
+    s.accepts_requests = !config.monitor_only;
+    s.lease_ms = static_cast<int>(config.lease.count());
+    const auto now = Clock::now();
+    const double dt = std::chrono::duration<double>(now - last_status_time).count();
+    if (dt > 0.05) {
+      solves_per_s = static_cast<double>(s.solves_total - last_solves) / dt;
+      last_solves = s.solves_total;
+      last_status_time = now;
+    }
+    s.solves_per_s = solves_per_s;
+    s.load = s.workers > 0 ? static_cast<double>(s.queue_depth + s.in_flight) / s.workers : 0;
+    s.clients = static_cast<int>(store.size());
+    s.ignored_total = ignored_total;
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    s.host = host;
     status.Write(dds::ServerStatusSample(s).get());
   }
 };
@@ -222,24 +363,41 @@ int Server::Run() {
   Impl& s = *impl_;
   dds::WaitSet waitset(s.participant);
   if (s.requests) waitset.Attach(s.requests->read_condition(), kRequests);
+  waitset.Attach(s.plan_reader.read_condition(), kPlans);
+  waitset.Attach(s.directory.read_condition(), kStatus);
   waitset.Attach(s.stop.get(), kStop);
   auto next_status = Clock::now();
+  std::uint64_t generation = s.directory.membership().generation();
   while (!s.stop.triggered()) {
     if (Clock::now() >= next_status) {
       s.PublishStatus();
+      s.AdoptOrphans();  // also catches servers that fell silent (lease passed, no event)
+      s.SweepIdle();
+      if (s.monitor) s.monitor->Sweep(s.config.client_idle);
       next_status = Clock::now() + s.config.status_period;
     }
     waitset.WaitUntil(next_status);
+    // Plans and membership before requests: a retry's reply, or the sticky owner of a
+    // client, is known before the request is judged.
+    s.TakePlans();
+    s.directory.Poll();
+    if (const auto g = s.directory.membership().generation(); g != generation) {
+      generation = g;
+      s.AdoptOrphans();
+    }
     s.TakeRequests();
   }
   // Drain: late requests get `busy`, queued and running ones are solved and answered.
   spdlog::info("shutting down: answering {} queued and {} running requests", s.pool->queued(),
                s.pool->running());
   s.draining = true;
+  s.PublishStatus();  // leave the routing set now: clients send new requests elsewhere
   const auto grace_end = Clock::now() + s.config.drain_grace;
   waitset.Detach(s.stop.get());
   while (Clock::now() < grace_end) {
     waitset.WaitUntil(grace_end);
+    s.TakePlans();
+    s.directory.Poll();
     s.TakeRequests();
   }
   if (s.monitor) s.monitor->Stop();

@@ -3,11 +3,13 @@
 set(_svc ${CMAKE_CURRENT_LIST_DIR})
 tlqr_add_gtest(dds_test
   SOURCES ${_svc}/common/dds/mapping_test.cpp ${_svc}/common/dds/endpoint_test.cpp
+          ${_svc}/common/dds/membership_test.cpp
   LIBS tlqr_dds)
 tlqr_add_gtest(server_test
   SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp
           ${_svc}/server/config_test.cpp ${_svc}/server/monitor_test.cpp
           ${_svc}/server/worker_pool_test.cpp
+          ${_svc}/server/plan_store_test.cpp
   LIBS tlqr_server_lib)
 target_compile_definitions(server_test PRIVATE
   TLQR_SERVER_EXAMPLE_TOML="${_svc}/../server/tlqr_server.example.toml"

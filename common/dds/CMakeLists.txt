@@ -6,6 +6,8 @@ add_library(tlqr_dds STATIC
   qos.cpp
   waitset.cpp
   mapping.cpp
+  membership.cpp
+  server_directory.cpp
 )
 target_include_directories(tlqr_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(tlqr_dds PUBLIC tlqr_types tlqr_idl CycloneDDS::ddsc PRIVATE tlqr_warnings)

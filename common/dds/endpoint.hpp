@@ -138,6 +138,22 @@ class Reader {
     return hex;
   }
 
+  /// Like Take(), but also passes the samples without data that announce an instance state
+  /// change (disposed, no writers); only their key fields are valid.
+  template <class Fn>
+  int TakeWithStates(Fn&& fn) const {
+    int passed = 0;
+    for (;;) {
+      std::array<void*, kBatch> samples{};
+      std::array<dds_sample_info_t, kBatch> infos{};
+      const dds_return_t n =
+          Check(dds_take(reader_.get(), samples.data(), infos.data(), kBatch, kBatch), "dds_take");
+      if (n == 0) return passed;
+      Loan loan{reader_.get(), samples.data(), n};
+      for (dds_return_t i = 0; i < n; ++i, ++passed) fn(*static_cast<const T*>(samples[i]), infos[i]);
+    }
+  }
+
   /// Triggers while the reader holds samples; attach it to a WaitSet.
   dds_entity_t read_condition() const { return read_condition_.get(); }
   dds_entity_t get() const { return reader_.get(); }

@@ -107,6 +107,7 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   }
   SetOpt(s.has_noise_eps, s.noise_eps, r.noise_eps);
   SetOpt(s.has_max_iterations, s.max_iterations, r.max_iterations);
+  s.target_server = const_cast<char*>("");
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -233,10 +234,11 @@ Status FromIdl(tlqr_idl_PlanStatus status) {
 
 RequestSample::RequestSample(const RequestMessage& m) {
   FillRequest(sample_, m.client_id, m.request_id, m.request, storage_);
+  sample_.target_server = Str(m.target_server);
 }
 
 RequestMessage ToRequestMessage(const tlqr_idl_PlanRequest& s) {
-  return RequestMessage{Text(s.client_id), Text(s.request_id), ToRequest(s)};
+  return RequestMessage{Text(s.client_id), Text(s.request_id), ToRequest(s), Text(s.target_server)};
 }
 
 PlanSample::PlanSample(const PlanMessage& m) {
@@ -393,6 +395,13 @@ ServerStatusSample::ServerStatusSample(const ServerStatus& st) {
   sample_.busy_total = st.busy_total;
   sample_.replans_total = st.replans_total;
   sample_.draining = st.draining;
+  sample_.accepts_requests = st.accepts_requests;
+  sample_.lease_ms = st.lease_ms;
+  sample_.solves_per_s = st.solves_per_s;
+  sample_.load = st.load;
+  sample_.clients = st.clients;
+  sample_.ignored_total = st.ignored_total;
+  sample_.host = Str(st.host);
 }
 
 ServerStatus ToServerStatus(const tlqr_idl_ServerStatus& s) {
@@ -409,6 +418,13 @@ ServerStatus ToServerStatus(const tlqr_idl_ServerStatus& s) {
   st.busy_total = s.busy_total;
   st.replans_total = s.replans_total;
   st.draining = s.draining;
+  st.accepts_requests = s.accepts_requests;
+  st.lease_ms = s.lease_ms;
+  st.solves_per_s = s.solves_per_s;
+  st.load = s.load;
+  st.clients = s.clients;
+  st.ignored_total = s.ignored_total;
+  st.host = Text(s.host);
   return st;
 }
 

@@ -20,6 +20,9 @@ struct RequestMessage {
   Request request;
   /// Not sent: set on receipt to the DDS participant (GUID, hex) whose writer delivered it.
   std::string sender = {};
+  /// The server this request is addressed to (scale-out routing, issue 8); empty = the
+  /// owner of the client by the receiving servers' own view.
+  std::string target_server = {};
 };
 
 /// A plan as sent: the reply to (client_id, request_id), or a later revision of it.
@@ -78,6 +81,13 @@ struct ServerStatus {
   std::uint64_t busy_total = 0;
   std::uint64_t replans_total = 0;
   bool draining = false;
+  bool accepts_requests = true;  ///< false: monitor-only (not in the routing set)
+  int lease_ms = 0;              ///< peers drop this server after this long without a status
+  double solves_per_s = 0;       ///< over the last status periods
+  double load = 0;               ///< (queued + running) / workers
+  int clients = 0;               ///< clients whose latest plan this server holds
+  std::uint64_t ignored_total = 0;  ///< requests left to another server (routing)
+  std::string host;
 };
 
 }  // namespace tlqr::dds

@@ -63,7 +63,10 @@ Qos PlanWriter(int depth) {
 Qos PlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll()); }
 Qos Tracking() { return std::move(Qos().Reliable().Volatile().KeepLast(8)); }
 Qos ReplanEvent() { return std::move(Qos().Reliable().Volatile().KeepLast(16)); }
-Qos ServerStatus() { return std::move(Qos().Reliable().TransientLocal().KeepLast(1)); }
+Qos ServerStatus(std::chrono::milliseconds lease) {
+  return std::move(Qos().Reliable().TransientLocal().KeepLast(1).Lease(lease));
+}
+Qos ServerStatusReader() { return std::move(Qos().Reliable().TransientLocal().KeepLast(1)); }
 }  // namespace qos
 
 }  // namespace tlqr::dds

@@ -48,7 +48,7 @@ class Qos {
 /// | tlqr/plan           | reliable    | transient-local | writer keep last kPlanDepth / client, 1 kept for late joiners; reader keep all |
 /// | tlqr/tracking       | reliable    | volatile        | keep last 8 / client |
 /// | tlqr/replan_event   | reliable    | volatile        | keep last 16 / client|
-/// | tlqr/server_status  | reliable    | transient-local | keep last 1 / server |
+/// | tlqr/server_status  | reliable    | transient-local | keep last 1 / server; writer liveliness lease (issue 8) |
 ///
 /// Requests: keep-all so that concurrent requests of one client (same key) are never
 /// replaced; volatile because a request is only meaningful to servers that are up (clients
@@ -70,7 +70,10 @@ Qos PlanWriter(int depth = kPlanDepth);
 Qos PlanReader();
 Qos Tracking();
 Qos ReplanEvent();
-Qos ServerStatus();
+/// The status writer offers automatic liveliness with `lease` (scale-out: a dead server's
+/// instance goes "no writers" on every reader within it); readers request none (infinite).
+Qos ServerStatus(std::chrono::milliseconds lease = std::chrono::milliseconds(3000));
+Qos ServerStatusReader();
 }  // namespace qos
 
 }  // namespace tlqr::dds

@@ -1,0 +1,50 @@
+#include "status.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+
+namespace tlqr::client {
+
+std::string ServersTable(const ServerList& servers) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-28s %-16s %-4s %-8s %7s %9s %7s %5s %8s %8s %8s %8s %6s %7s %7s %7s %6s\n",
+                "server", "host", "live", "version", "workers", "queue", "running", "load", "solves/s",
+                "solves", "requests", "replies", "busy", "ignored", "replans", "clients", "lease");
+  out += line;
+  for (const auto& [s, live] : servers) {
+    const std::string queue = std::to_string(s.queue_depth) + "/" + std::to_string(s.queue_capacity);
+    std::snprintf(line, sizeof line,
+                  "%-28s %-16s %-4s %-8s %7d %9s %7d %5.2f %8.1f %8llu %8llu %8llu %6llu %7llu %7llu %7d %6d\n",
+                  s.server_id.c_str(), s.host.c_str(), live ? "yes" : (s.draining ? "drn" : "no"),
+                  s.version.c_str(), s.workers, queue.c_str(), s.in_flight, s.load, s.solves_per_s,
+                  static_cast<unsigned long long>(s.solves_total),
+                  static_cast<unsigned long long>(s.requests_total),
+                  static_cast<unsigned long long>(s.replies_total),
+                  static_cast<unsigned long long>(s.busy_total),
+                  static_cast<unsigned long long>(s.ignored_total),
+                  static_cast<unsigned long long>(s.replans_total), s.clients, s.lease_ms);
+    out += line;
+  }
+  return out;
+}
+
+std::string ServersJson(const ServerList& servers, int indent) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& [s, live] : servers) {
+    list.push_back({{"server_id", s.server_id}, {"host", s.host}, {"live", live},
+                    {"draining", s.draining}, {"accepts_requests", s.accepts_requests},
+                    {"version", s.version}, {"workers", s.workers},
+                    {"queue_depth", s.queue_depth}, {"queue_capacity", s.queue_capacity},
+                    {"in_flight", s.in_flight}, {"load", s.load},
+                    {"solves_per_s", s.solves_per_s}, {"solves_total", s.solves_total},
+                    {"requests_total", s.requests_total}, {"replies_total", s.replies_total},
+                    {"busy_total", s.busy_total}, {"ignored_total", s.ignored_total},
+                    {"replans_total", s.replans_total}, {"clients", s.clients},
+                    {"lease_ms", s.lease_ms}});
+  }
+  return nlohmann::json{{"servers", list}}.dump(indent);
+}
+
+}  // namespace tlqr::client
