@@ -1,0 +1,239 @@
+// Scale-out on loopback (issue 8): several tlqr_server processes in one DDS domain route
+// each client to one owner (rendezvous hash over the live set, sticky while the owner
+// lives), take over a killed server's clients (pending requests, retries, replanning), and
+// answer every request exactly once. Domains 200-209; every server is stopped at the end.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+
+#include "dds/membership.hpp"
+#include "service_fixture.hpp"
+
+namespace tlqr::testing {
+namespace {
+
+using client::Clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+class ScaleOut : public ::testing::Test {
+ protected:
+  void SetUp() override { unsetenv("CYCLONEDDS_URI"); }
+  void TearDown() override {
+    clients_.clear();
+    if (HasFailure()) {
+      for (auto& [id, s] : servers_) {
+        if (s) std::cerr << "---- server " << id << " ----\n" << s->Log();
+      }
+    }
+  }
+
+  void Start(int domain, const std::string& id, std::vector<std::string> extra = {}) {
+    domain_ = domain;
+    std::vector<std::string> argv{TLQR_SERVER_EXE, "--domain", std::to_string(domain), "--server-id", id,
+                                  "--workers", "1", "--lease-ms", "1500", "--status-period-ms", "250",
+                                  "--log-level", "debug"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    servers_[id] = std::make_unique<Process>(argv, TestTmp(id + ".log"));
+    if (!participant_) participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain, ""});
+  }
+  void Kill(const std::string& id) { servers_.at(id).reset(); }  // SIGKILL, reaped
+
+  client::Client& NewClient(const std::string& id) {
+    clients_.push_back(std::make_unique<client::Client>(*participant_, client::ClientOptions{id}));
+    return *clients_.back();
+  }
+
+  /// Waits until a client sees exactly `ids` live.
+  bool WaitLive(client::Client& c, std::vector<std::string> ids, milliseconds timeout = milliseconds(20000)) {
+    std::sort(ids.begin(), ids.end());
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      std::vector<std::string> live;
+      for (const auto& [s, ok] : c.Servers()) {
+        if (ok) live.push_back(s.server_id);
+      }
+      std::sort(live.begin(), live.end());
+      if (live == ids) return true;
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+    return false;
+  }
+
+  static Request Small(double gx, double gy, int horizon = 10) {
+    Request r;
+    r.model = "unicycle";
+    r.start = {0, 0, 0};
+    r.goal = {gx, gy, 0};
+    r.horizon = horizon;
+    r.dt = 0.5;
+    r.initial_guess = "interpolate";
+    return r;
+  }
+
+  /// A client id whose rendezvous owner over `servers` is `want`.
+  static std::string ClientOwnedBy(const std::string& want, const std::vector<std::string>& servers,
+                                   const std::string& prefix) {
+    for (int i = 0;; ++i) {
+      const std::string id = prefix + std::to_string(i);
+      if (dds::RendezvousOwner(id, servers) == want) return id;
+    }
+  }
+
+  /// The servers' published counters once they stopped changing for two status periods.
+  std::map<std::string, dds::ServerStatus> Settled(client::Client& c) {
+    std::map<std::string, dds::ServerStatus> last;
+    for (int stable = 0, i = 0; stable < 3 && i < 100; ++i) {
+      std::this_thread::sleep_for(milliseconds(250));
+      std::map<std::string, dds::ServerStatus> now;
+      for (const auto& [s, ok] : c.Servers()) {
+        if (ok) now[s.server_id] = s;
+      }
+      bool same = now.size() == last.size();
+      for (const auto& [id, s] : now) {
+        same = same && last.count(id) && last[id].replies_total == s.replies_total &&
+               last[id].solves_total == s.solves_total;
+      }
+      stable = same ? stable + 1 : 0;
+      last = std::move(now);
+    }
+    return last;
+  }
+
+  std::map<std::string, std::unique_ptr<Process>> servers_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::vector<std::unique_ptr<client::Client>> clients_;
+  int domain_ = 0;
+};
+
+TEST_F(ScaleOut, EachRequestIsAnsweredOnceByItsOwner) {
+  const std::vector<std::string> ids{"s1", "s2", "s3"};
+  for (const auto& id : ids) Start(200, id);
+  client::Client& probe = NewClient("probe");
+  ASSERT_TRUE(WaitLive(probe, ids));
+  constexpr int kClients = 12;
+  std::vector<client::Client*> cs;
+  for (int i = 0; i < kClients; ++i) cs.push_back(&NewClient("c" + std::to_string(i)));
+  std::vector<std::string> request_ids(kClients);
+  std::map<std::string, int> per_server;
+  for (int i = 0; i < kClients; ++i) {
+    ASSERT_TRUE(cs[i]->WaitForServer(seconds(10)));
+    ASSERT_TRUE(WaitLive(*cs[i], ids));
+    EXPECT_EQ(cs[i]->Owner(), dds::RendezvousOwner(cs[i]->id(), ids));
+    request_ids[i] = cs[i]->Send(Small(1.0 + 0.1 * i, 0.5));
+  }
+  for (int i = 0; i < kClients; ++i) {
+    auto reply = cs[i]->WaitReply(request_ids[i], Clock::now() + seconds(30));
+    ASSERT_TRUE(reply) << cs[i]->id();
+    EXPECT_EQ(reply->plan.status, Status::kOk) << reply->plan.message;
+    EXPECT_EQ(reply->server_id, dds::RendezvousOwner(cs[i]->id(), ids));
+    ++per_server[reply->server_id];
+  }
+  // Every server answered exactly its share: the published counters add up to one reply and
+  // one solve per request, and every server left the others' requests alone.
+  const auto status = Settled(probe);
+  ASSERT_EQ(status.size(), 3u);
+  std::uint64_t replies = 0, solves = 0, ignored = 0;
+  for (const auto& [id, s] : status) {
+    replies += s.replies_total;
+    solves += s.solves_total;
+    ignored += s.ignored_total;
+    EXPECT_EQ(s.replies_total, static_cast<std::uint64_t>(per_server[id])) << id;
+  }
+  EXPECT_EQ(replies, static_cast<std::uint64_t>(kClients));
+  EXPECT_EQ(solves, static_cast<std::uint64_t>(kClients));
+  EXPECT_EQ(ignored, static_cast<std::uint64_t>(2 * kClients));
+  for (int i = 0; i < kClients; ++i) EXPECT_EQ(cs[i]->ReplyCount(request_ids[i]), 1);
+}
+
+TEST_F(ScaleOut, AKilledServersClientsMoveToTheOthers) {
+  const std::vector<std::string> ids{"a", "b"};
+  for (const auto& id : ids) Start(201, id);
+  client::Client& c = NewClient(ClientOwnedBy("a", ids, "victim-"));
+  ASSERT_TRUE(c.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(c, ids));
+  const auto first = c.RequestPlan(Small(1, 1));
+  ASSERT_EQ(first.plan.status, Status::kOk) << first.plan.message;
+  EXPECT_EQ(first.server_id, "a");
+  Kill("a");
+  // A new request goes to b as soon as a has left the live set (within the lease).
+  const auto t0 = Clock::now();
+  const auto second = c.RequestPlan(Small(2, 1), {"", milliseconds(15000), 2});
+  const double took_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  ASSERT_EQ(second.plan.status, Status::kOk) << second.plan.message;
+  EXPECT_EQ(second.server_id, "b");
+  EXPECT_LT(took_ms, 1500 + 5000) << "lease 1.5 s + solve";
+  std::cout << "takeover: reply from b " << took_ms << " ms after a was killed\n";
+}
+
+TEST_F(ScaleOut, ARetryToTheNewOwnerGetsTheReplyThatExists) {
+  const std::vector<std::string> ids{"a", "b"};
+  for (const auto& id : ids) Start(202, id);
+  client::Client& c = NewClient(ClientOwnedBy("a", ids, "retry-"));
+  ASSERT_TRUE(c.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(c, ids));
+  const auto first = c.RequestPlan(Small(1, 1), {"req-1", milliseconds(15000), 2});
+  ASSERT_EQ(first.plan.status, Status::kOk);
+  ASSERT_EQ(first.server_id, "a");
+  const auto before = Settled(c);
+  ASSERT_EQ(before.count("b"), 1u);
+  Kill("a");
+  ASSERT_TRUE(WaitLive(c, {"b"}, milliseconds(10000)));
+  EXPECT_EQ(c.Owner(), "b");
+  c.Send(Small(1, 1), "req-1");  // the same request again, now to b
+  ASSERT_TRUE(c.WaitReplyCount("req-1", 2, Clock::now() + seconds(10)));
+  const auto after = Settled(c);
+  // b answered with a's plan, without solving.
+  EXPECT_EQ(after.at("b").solves_total, before.at("b").solves_total);
+  auto latest = c.LatestPlan();
+  ASSERT_TRUE(latest);
+  EXPECT_EQ(latest->plan.plan_id, first.plan.plan_id);
+  EXPECT_EQ(latest->plan.cost, first.plan.cost);
+}
+
+TEST_F(ScaleOut, TheNewOwnerReplansAKilledServersClient) {
+  const std::vector<std::string> ids{"a", "b"};
+  for (const auto& id : ids) Start(203, id, {"--replan-cooldown-ms", "0"});
+  client::Client& c = NewClient(ClientOwnedBy("a", ids, "tracked-"));
+  ASSERT_TRUE(c.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(c, ids));
+  const auto plan = c.RequestPlan(Small(1, 1, 10));
+  ASSERT_EQ(plan.plan.status, Status::kOk);
+  ASSERT_EQ(plan.server_id, "a");
+  Kill("a");
+  ASSERT_TRUE(WaitLive(c, {"b"}, milliseconds(10000)));
+  // A report far off the plan at step 2: b (which holds a's plan from the topic) replans.
+  Eigen::VectorXd x = plan.plan.nominal.states.col(2);
+  x(0) += 0.5;
+  c.Report({"", plan.plan.plan_id, 0, 2, x, 0.5});
+  auto next = c.WaitReplan(plan.plan.plan_id, 0, 2, Clock::now() + seconds(10));
+  ASSERT_TRUE(next) << "no replan from b";
+  EXPECT_EQ(next->server_id, "b");
+  EXPECT_EQ(next->plan.revision, 1);
+  EXPECT_EQ(next->plan.start_step, 2);
+  EXPECT_NEAR((next->plan.nominal.states.col(0) - x).norm(), 0, 1e-9);
+}
+
+TEST_F(ScaleOut, AJoiningServerDoesNotTakeClientsMidPlan) {
+  Start(204, "a");
+  client::Client& c = NewClient(ClientOwnedBy("n", {"a", "n"}, "sticky-"));
+  ASSERT_TRUE(c.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(c, {"a"}));
+  const auto first = c.RequestPlan(Small(1, 1));
+  ASSERT_EQ(first.server_id, "a");
+  Start(204, "n");
+  ASSERT_TRUE(WaitLive(c, {"a", "n"}));
+  // The hash now says n, but the client is on a plan of a, which lives: it stays.
+  EXPECT_EQ(c.Owner(), "a");
+  const auto second = c.RequestPlan(Small(2, 1));
+  EXPECT_EQ(second.server_id, "a");
+  // A new client owned by n goes to n.
+  client::Client& fresh = NewClient(ClientOwnedBy("n", {"a", "n"}, "fresh-"));
+  ASSERT_TRUE(fresh.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(fresh, {"a", "n"}));
+  EXPECT_EQ(fresh.RequestPlan(Small(1, 2)).server_id, "n");
+}
+
+}  // namespace
+}  // namespace tlqr::testing
