@@ -27,6 +27,14 @@ constexpr size_t kMaxReplies = 4096;  // request ids (and plan ids) remembered, 
 constexpr auto kFirstResend = std::chrono::milliseconds(250);
 constexpr auto kMaxResend = std::chrono::milliseconds(1000);
 
+std::unique_ptr<dds::ServerDirectory> MakeDirectory(const dds::Participant& p) {
+  try {
+    return std::make_unique<dds::ServerDirectory>(p);
+  } catch (const dds::Error&) {
+    return nullptr;  // not permitted: see Impl::directory
+  }
+}
+
 template <class Sample>
 bool SameClient(const void* sample, void* id) {
   return std::strcmp(static_cast<const Sample*>(sample)->client_id,
@@ -69,7 +77,9 @@ struct Client::Impl {
   std::atomic<bool> report_reader_matched{false};
   std::optional<dds::Reader<tlqr_idl_Plan>> plans;
   std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
-  dds::ServerDirectory directory;
+  // Null when this participant may not read tlqr/server_status (DDS Security permissions):
+  // requests then go untargeted and the owner by the servers' own view answers.
+  std::unique_ptr<dds::ServerDirectory> directory;
   dds::GuardCondition stop;
 
   mutable std::mutex mutex;
@@ -89,7 +99,7 @@ struct Client::Impl {
       : id(o.client_id.empty() ? NewId() : o.client_id), options(std::move(o)), participant(p),
         request_topic(p), plan_topic(p), report_topic(p), event_topic(p),
         requests(p, request_topic, dds::qos::RequestWriter()),
-        reports(p, report_topic, dds::qos::Tracking()), directory(p), stop(p) {
+        reports(p, report_topic, dds::qos::Tracking()), directory(MakeDirectory(p)), stop(p) {
     // Filters on this client's own topic objects: other clients' plans never reach us.
     plan_topic.SetFilter(&SameClient<tlqr_idl_Plan>, &id);
     event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
@@ -107,11 +117,11 @@ struct Client::Impl {
     dds::WaitSet waitset(participant);
     waitset.Attach(plans->read_condition(), kPlans);
     waitset.Attach(events->read_condition(), kEvents);
-    waitset.Attach(directory.read_condition(), kStatus);
+    if (directory) waitset.Attach(directory->read_condition(), kStatus);
     waitset.Attach(stop.get(), kStop);
     while (!stop.triggered()) {
       waitset.WaitForever();
-      directory.Poll();
+      if (directory) directory->Poll();
       plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
         try {
           OnPlan(dds::ToPlanMessage(s));
@@ -145,7 +155,7 @@ struct Client::Impl {
       std::lock_guard lock(mutex);
       if (latest) sticky = latest->server_id;
     }
-    return directory.membership().Owner(id, sticky, Clock::now());
+    return directory ? directory->membership().Owner(id, sticky, Clock::now()) : std::string();
   }
 
   void OnPlan(dds::PlanMessage m) {
@@ -188,7 +198,8 @@ bool Client::WaitForServer(std::chrono::milliseconds timeout) {
                       1, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
   // Scale-out: the servers' statuses (transient-local) come with discovery; wait briefly
   // for one so the first request is addressed to its owner (else it goes untargeted).
-  while (ok && impl_->directory.membership().Live(Clock::now()).empty() && Clock::now() < deadline) {
+  while (ok && impl_->directory && impl_->directory->membership().Live(Clock::now()).empty() &&
+         Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   impl_->server_seen = ok;
@@ -210,7 +221,8 @@ std::string Client::Send(const Request& request, const std::string& request_id) 
 std::string Client::Owner() const { return impl_->Owner(); }
 
 std::vector<std::pair<dds::ServerStatus, bool>> Client::Servers() const {
-  return impl_->directory.membership().Servers(Clock::now());
+  if (!impl_->directory) return {};
+  return impl_->directory->membership().Servers(Clock::now());
 }
 
 std::optional<dds::PlanMessage> Client::WaitReplyOrTakeover(const Request& request,

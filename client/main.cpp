@@ -2,6 +2,7 @@
 // See /work/shared/INTERFACE.md; exit status per client::ExitCode().
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -77,6 +78,10 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     sub->add_option("--client-id", client_id, "default: host-pid-...");
   }
+  int repeat = 1, interval_ms = 0;
+  plan->add_option("--repeat", repeat, "send this many requests (one at a time), one line each on stderr")
+      ->check(CLI::PositiveNumber);
+  plan->add_option("--interval-ms", interval_ms, "pause between repeated requests");
   run->add_option("--eps", run_options.eps, "noise level (sigma = eps * max ||u^o||)")->required();
   run->add_option("--seed", run_options.seed, "noise seed")->required();
   run->add_option("--disturb-step", run_options.disturb_step, "add --disturb after this step");
@@ -133,6 +138,26 @@ int main(int argc, char** argv) {
     client::RequestOptions ro;
     ro.timeout = std::chrono::milliseconds(timeout_ms);
     ro.retries = retries;
+    if (plan->parsed() && repeat > 1) {
+      // One line per request: index, answering server, plan id, status, latency; the exit
+      // status is the worst one (the takeover probe of tests/netns/scaleout_test.sh).
+      int worst = 0;
+      for (int i = 0; i < repeat; ++i) {
+        const auto t0 = client::Clock::now();
+        const auto reply = c.RequestPlan(request, ro);
+        const double ms = std::chrono::duration<double, std::milli>(client::Clock::now() - t0).count();
+        const double unix_s = std::chrono::duration<double>(
+            std::chrono::system_clock::now().time_since_epoch()).count();
+        std::fprintf(stderr, "request %d server %s plan %s status %s latency_ms %.1f unix_s %.3f\n", i,
+                     reply.server_id.c_str(), reply.plan.plan_id.c_str(),
+                     std::string(ToString(reply.plan.status)).c_str(), ms, unix_s);
+        worst = std::max(worst, client::ExitCode(reply.plan.status));
+        result = reply.plan;
+        if (interval_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(interval_ms));
+      }
+      WriteOut(out_path, PlanToJson(result));
+      return worst;
+    }
     if (plan->parsed()) {
       result = c.RequestPlan(request, ro).plan;
       say_if_no_server(result);

@@ -162,7 +162,10 @@ struct ReplanMonitor::Impl {
         }
         return;
       }
-      if (owns && !owns(t.current)) return;  // another live server follows this client
+      if (owns && !owns(t.current)) {  // another live server follows this client
+        spdlog::trace("report {} step {}: not ours", r.client_id, r.step);
+        return;
+      }
       double measure = r.error, threshold = t.current.replan_threshold;
       if (!Measure(t.current, r, &measure, &threshold) || !(measure > threshold)) return;
       event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,

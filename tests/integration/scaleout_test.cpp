@@ -206,8 +206,13 @@ TEST_F(ScaleOut, TheNewOwnerReplansAKilledServersClient) {
   // A report far off the plan at step 2: b (which holds a's plan from the topic) replans.
   Eigen::VectorXd x = plan.plan.nominal.states.col(2);
   x(0) += 0.5;
-  c.Report({"", plan.plan.plan_id, 0, 2, x, 0.5});
-  auto next = c.WaitReplan(plan.plan.plan_id, 0, 2, Clock::now() + seconds(10));
+  // b may hear of a's death a little after the client: the robot reports every step, so
+  // the report is repeated until b, now the owner, replans.
+  std::optional<dds::PlanMessage> next;
+  for (int i = 0; i < 40 && !next; ++i) {
+    c.Report({"", plan.plan.plan_id, 0, 2, x, 0.5});
+    next = c.WaitRevision(plan.plan.plan_id, 0, Clock::now() + milliseconds(250));
+  }
   ASSERT_TRUE(next) << "no replan from b";
   EXPECT_EQ(next->server_id, "b");
   EXPECT_EQ(next->plan.revision, 1);

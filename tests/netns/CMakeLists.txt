@@ -26,3 +26,16 @@ add_test(NAME netns.discovery_configs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_config_test.sh
           --client $<TARGET_FILE:tlqr_client> --domain 221)
 set_tests_properties(netns.discovery_configs PROPERTIES LABELS "netns;reliability" TIMEOUT 60)
+
+# Scale-out (issue 8): 3 server hosts, 30 tracked runs; exactly once, SIGKILL takeover, cable
+# pull longer than the lease. Label `netns;scaleout`.
+foreach(scenario exactly_once kill partition)
+  add_test(NAME netns.scaleout_${scenario}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scaleout_test.sh
+            --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
+            --request ${PROJECT_SOURCE_DIR}/docker/request.json
+            --scenario ${scenario}
+            --log-dir ${CMAKE_CURRENT_BINARY_DIR}/scaleout_${scenario})
+  set_tests_properties(netns.scaleout_${scenario} PROPERTIES
+    LABELS "netns;scaleout" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endforeach()

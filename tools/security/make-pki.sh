@@ -14,7 +14,8 @@
 #
 # Identities and what their permissions allow (topics: idl/tlqr.idl, common/dds/topics.hpp):
 #   server          publish tlqr/plan, tlqr/replan_event, tlqr/server_status;
-#                   subscribe tlqr/plan_request, tlqr/tracking, tlqr/plan (the monitor)
+#                   subscribe tlqr/plan_request, tlqr/tracking, tlqr/plan (the monitor and
+#                   the plan store), tlqr/server_status (the other servers: scale-out)
 #   client-<x>      publish tlqr/plan_request, tlqr/tracking;
 #                   subscribe tlqr/plan, tlqr/replan_event, tlqr/server_status
 #   readonly        subscribe tlqr/plan, tlqr/replan_event (no request, no report)
@@ -218,7 +219,7 @@ cp "$out/governance.xml" "$out/rogue_governance.xml"
 sign "$out/rogue_governance.xml" "$out/rogue_governance.p7s" rogue_ca
 
 server_pub="tlqr/plan tlqr/replan_event tlqr/server_status"
-server_sub="tlqr/plan_request tlqr/tracking tlqr/plan"
+server_sub="tlqr/plan_request tlqr/tracking tlqr/plan tlqr/server_status"
 client_pub="tlqr/plan_request tlqr/tracking"
 client_sub="tlqr/plan tlqr/replan_event tlqr/server_status"
 
