@@ -19,3 +19,10 @@ target_link_libraries(core_bench PRIVATE tlqr_core tlqr_warnings)
 # gains vs K, peak RSS (issue 5).
 add_executable(solver_bench solver_bench.cpp)
 target_link_libraries(solver_bench PRIVATE tlqr_core tlqr_warnings)
+
+# Scale-out: plans/s with 1 and 2 servers, takeover time after a kill (issue 8).
+add_executable(scaleout_bench scaleout_bench.cpp)
+target_include_directories(scaleout_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+target_link_libraries(scaleout_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
+target_compile_definitions(scaleout_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
+add_dependencies(scaleout_bench tlqr_server)

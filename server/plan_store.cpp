@@ -9,11 +9,14 @@ void PlanStore::Add(dds::PlanMessage plan, Clock::time_point now) {
   c.active = now;
   // A newer revision of the same plan, or another plan (a new request's reply), replaces
   // the latest; an older or equal revision of the same plan (a republished copy) does not.
-  if (!c.latest || c.latest->plan.plan_id != p->plan.plan_id ||
-      p->plan.revision > c.latest->plan.revision) {
+  // Only plans that can be followed (ok) count: they say which server tracks the client.
+  if (p->plan.ok() && (!c.latest || c.latest->plan.plan_id != p->plan.plan_id ||
+                       p->plan.revision > c.latest->plan.revision)) {
     c.latest = p;
   }
-  if (p->plan.revision != 0) return;
+  // Transient refusals are not answers: the server forgets them too (a retry is served anew).
+  const Status st = p->plan.status;
+  if (p->plan.revision != 0 || st == Status::kBusy || st == Status::kInternalError) return;
   for (const auto& r : c.replies) {
     if (r->request_id == p->request_id) return;  // the first reply to a request stays
   }

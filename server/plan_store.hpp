@@ -2,8 +2,10 @@
 /// @file plan_store.hpp
 /// What every server knows of every client's plans (issue 8, issue 3 items i and ii), fed by
 /// a reader on tlqr/plan (transient-local), so it holds plans that other servers made:
-///  - the latest revision per client, and which server made it (sticky ownership, takeover);
-///  - the replies (revision 0) to the client's last few requests, so that a retry that
+///  - the latest ok revision per client, and which server made it (sticky ownership,
+///    takeover);
+///  - the replies (revision 0, not busy / internal_error) to the client's last few requests,
+///    so that a retry that
 ///    reaches a new owner is answered by republishing the reply that exists, not solved anew;
 ///  - when the client was last active, so that idle clients are forgotten.
 /// Bounded: `max_replies` replies per client, and clients idle longer than the idle time are

@@ -13,6 +13,7 @@ gtest_discover_tests(service_integration_test DISCOVERY_TIMEOUT 60
 # Scale-out on loopback (issue 8): several servers in one domain, routing and takeover.
 add_executable(scaleout_integration_test scaleout_test.cpp)
 target_link_libraries(scaleout_integration_test PRIVATE tlqr_client_lib GTest::gtest GTest::gtest_main tlqr_warnings)
+target_include_directories(scaleout_integration_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(scaleout_integration_test PRIVATE
   TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>" TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
 add_dependencies(scaleout_integration_test tlqr_server tlqr_client)

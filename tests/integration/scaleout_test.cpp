@@ -32,8 +32,10 @@ class ScaleOut : public ::testing::Test {
   void Start(int domain, const std::string& id, std::vector<std::string> extra = {}) {
     domain_ = domain;
     std::vector<std::string> argv{TLQR_SERVER_EXE, "--domain", std::to_string(domain), "--server-id", id,
-                                  "--workers", "1", "--lease-ms", "1500", "--status-period-ms", "250",
-                                  "--log-level", "debug"};
+                                  "--workers", "1", "--lease-ms", "1500", "--status-period-ms", "250"};
+    if (std::find(extra.begin(), extra.end(), "--log-level") == extra.end()) {
+      argv.insert(argv.end(), {"--log-level", "debug"});
+    }
     argv.insert(argv.end(), extra.begin(), extra.end());
     servers_[id] = std::make_unique<Process>(argv, TestTmp(id + ".log"));
     if (!participant_) participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain, ""});
@@ -70,6 +72,19 @@ class ScaleOut : public ::testing::Test {
     r.dt = 0.5;
     r.initial_guess = "interpolate";
     return r;
+  }
+
+  /// Waits until `server`'s status says it holds the plans of at least `n` clients (it has
+  /// read them from the plan topic: the precondition of a takeover).
+  bool WaitHeld(client::Client& c, const std::string& server, int n) {
+    const auto deadline = Clock::now() + seconds(20);
+    while (Clock::now() < deadline) {
+      for (const auto& [s, live] : c.Servers()) {
+        if (live && s.server_id == server && s.clients >= n) return true;
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+    return false;
   }
 
   /// A client id whose rendezvous owner over `servers` is `want`.
@@ -176,6 +191,7 @@ TEST_F(ScaleOut, ARetryToTheNewOwnerGetsTheReplyThatExists) {
   const auto first = c.RequestPlan(Small(1, 1), {"req-1", milliseconds(15000), 2});
   ASSERT_EQ(first.plan.status, Status::kOk);
   ASSERT_EQ(first.server_id, "a");
+  ASSERT_TRUE(WaitHeld(c, "b", 1));
   const auto before = Settled(c);
   ASSERT_EQ(before.count("b"), 1u);
   Kill("a");
@@ -201,6 +217,7 @@ TEST_F(ScaleOut, TheNewOwnerReplansAKilledServersClient) {
   const auto plan = c.RequestPlan(Small(1, 1, 10));
   ASSERT_EQ(plan.plan.status, Status::kOk);
   ASSERT_EQ(plan.server_id, "a");
+  ASSERT_TRUE(WaitHeld(c, "b", 1));
   Kill("a");
   ASSERT_TRUE(WaitLive(c, {"b"}, milliseconds(10000)));
   // A report far off the plan at step 2: b (which holds a's plan from the topic) replans.

@@ -17,6 +17,7 @@ dds::PlanMessage P(const std::string& client, const std::string& request, const 
   m.plan.plan_id = plan_id;
   m.plan.revision = revision;
   m.server_id = server;
+  m.plan.status = Status::kOk;
   return m;
 }
 
@@ -45,6 +46,22 @@ TEST(PlanStore, TheFirstReplyToARequestStays) {
   store.Add(P("c", "r1", "b-7", 0, "b"), t);
   EXPECT_EQ(store.Reply("c", "r1")->plan.plan_id, "a-1");
   EXPECT_EQ(store.Latest("c")->plan.plan_id, "b-7");  // but the latest sample is the newest plan
+}
+
+TEST(PlanStore, TransientRefusalsAreNoAnswerAndFailuresNoLatestPlan) {
+  PlanStore store;
+  const auto t = Clock::now();
+  store.Add(P("c", "r0", "a-1", 0, "a"), t);
+  auto busy = P("c", "r1", "b-1", 0, "b");
+  busy.plan.status = Status::kBusy;
+  store.Add(busy, t);
+  auto infeasible = P("c", "r2", "b-2", 0, "b");
+  infeasible.plan.status = Status::kInfeasible;
+  store.Add(infeasible, t);
+  EXPECT_FALSE(store.Reply("c", "r1"));  // a retry must be solved, not told `busy` again
+  ASSERT_TRUE(store.Reply("c", "r2"));   // a definitive answer stays the answer
+  EXPECT_EQ(store.Reply("c", "r2")->plan.status, Status::kInfeasible);
+  EXPECT_EQ(store.LatestServer("c"), "a");  // the plan the client can follow is still a's
 }
 
 TEST(PlanStore, RepliesPerClientAreBounded) {
