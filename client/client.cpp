@@ -239,8 +239,13 @@ std::optional<dds::PlanMessage> Client::WaitReplyOrTakeover(const Request& reque
     }
     // The server this request went to left the set (died, cut off, draining): send it again,
     // same id, to the new owner, which republishes the reply if one exists.
+    // Only when the target left: a view that merely grew (more servers heard of) must not
+    // send the request to a second live server.
+    if (target.empty() || !impl_->directory || impl_->directory->membership().IsLive(target, Clock::now())) {
+      continue;
+    }
     const std::string owner = impl_->Owner();
-    if (!target.empty() && !owner.empty() && owner != target) Send(request, request_id);
+    if (!owner.empty() && owner != target) Send(request, request_id);
   }
 }
 

@@ -117,14 +117,14 @@ struct Server::Impl {
     return owner == config.server_id || owner.empty();  // empty: none live (draining), say busy
   }
 
-  void Publish(const dds::PlanMessage& m) {
+  void Publish(const dds::PlanMessage& m, const char* what = "reply") {
     {
       std::lock_guard lock(written_mutex);
       written[m.client_id] = Clock::now();
     }
     plans.Write(dds::PlanSample(m).get());
     ++replies_total;
-    spdlog::debug("reply {}/{}: {} ({})", m.client_id, m.request_id, ToString(m.plan.status),
+    spdlog::debug("{} {}/{}: {} ({})", what, m.client_id, m.request_id, ToString(m.plan.status),
                   m.plan.plan_id);
   }
 
@@ -276,7 +276,7 @@ struct Server::Impl {
       spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
                    p->plan.revision, p->server_id);
       try {
-        Publish(*p);
+        Publish(*p, "republish");
       } catch (const std::exception& e) {
         spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
       }
