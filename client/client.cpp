@@ -207,8 +207,18 @@ bool Client::WaitForServer(std::chrono::milliseconds timeout) {
 }
 
 std::string Client::Send(const Request& request, const std::string& request_id) {
-  dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request,
-                        impl_->Owner()};
+  dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request, ""};
+  std::string previous;
+  {
+    std::lock_guard lock(impl_->mutex);
+    auto it = impl_->targets.find(m.request_id);
+    if (it != impl_->targets.end()) previous = it->second;
+  }
+  // A resend stays with the server it went to while that one lives (sending it to a second
+  // live server could get two different plans); else it goes to the owner now.
+  const bool keep = !previous.empty() && impl_->directory &&
+                    impl_->directory->membership().IsLive(previous, Clock::now());
+  m.target_server = keep ? previous : impl_->Owner();
   {
     std::lock_guard lock(impl_->mutex);
     impl_->targets[m.request_id] = m.target_server;
