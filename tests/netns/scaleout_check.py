@@ -2,7 +2,8 @@
 """Checks of tests/netns/scaleout_test.sh: replies in the server logs, run traces, probes.
 
 - every (client, request id) was answered with exactly one plan id over all servers (a
-  republished reply keeps its plan id); with --scenario exactly_once also exactly one reply;
+  republished reply keeps its plan id); with --scenario exactly_once also by one server
+  only (resends of an unanswered id get the same reply again from it);
 - every run's trace covers the whole horizon on a plan that a server sent to that run, with
   strictly increasing revisions;
 - kill / partition: every probe request got an ok plan; the takeover time (fault -> first
@@ -42,8 +43,10 @@ def main():
         plans = {p for _, p in got}
         if len(plans) != 1:
             errors.append(f"{key[0]}/{key[1]}: answered with {len(plans)} different plans: {got}")
-        if a.scenario == "exactly_once" and len(got) != 1:
-            errors.append(f"{key[0]}/{key[1]}: {len(got)} replies (want 1): {got}")
+        # The client library resends an unanswered id (250 ms doubling); the server that has
+        # it answers each resend with the same reply: one plan, one server.
+        if a.scenario == "exactly_once" and len({s for s, _ in got}) != 1:
+            errors.append(f"{key[0]}/{key[1]}: answered by {len({s for s, _ in got})} servers: {got}")
     print(f"scaleout_check: {len(replies)} requests answered, "
           f"{sum(len(v) for v in replies.values())} reply samples, "
           f"{sum(1 for v in replies.values() if len({p for _, p in v}) > 1)} with conflicting plans")
