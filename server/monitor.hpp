@@ -68,7 +68,6 @@ class ReplanMonitor {
   /// Forgets clients with no plan and no report for `idle` (issue 3 ii); the monitor's plan
   /// writer unregisters their instances. Safe from any thread.
   void Sweep(std::chrono::milliseconds idle);
-  std::uint64_t replans() const { return replans_.load(); }
   /// Clients followed now.
   std::size_t clients() const;
 

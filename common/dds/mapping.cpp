@@ -238,7 +238,9 @@ RequestSample::RequestSample(const RequestMessage& m) {
 }
 
 RequestMessage ToRequestMessage(const tlqr_idl_PlanRequest& s) {
-  return RequestMessage{Text(s.client_id), Text(s.request_id), ToRequest(s), Text(s.target_server)};
+  RequestMessage m{Text(s.client_id), Text(s.request_id), ToRequest(s)};
+  m.target_server = Text(s.target_server);
+  return m;
 }
 
 PlanSample::PlanSample(const PlanMessage& m) {
