@@ -45,7 +45,9 @@ int RunWorker(int fd, const PlannerConfig& config) {
   // A worker restarted after the front joined DDS inherits its sockets: drop everything but
   // stdio and our socket.
   if (fd == kWorkerFd) close_range(kWorkerFd + 1, ~0u, 0);
-  Planner planner(config);
+  PlannerConfig one_thread = config;
+  one_thread.solver_threads = 1;  // one solve per worker process; the pool gives the parallelism
+  Planner planner(one_thread);
   std::string frame;
   for (;;) {
     if (ReadFrame(fd, frame, std::nullopt) != ReadStatus::kOk) return 0;

@@ -75,6 +75,9 @@ bool WorkerPool::Submit(SolveJob job, Done done) {
 void WorkerPool::FastLoop() {
   PlannerConfig config = config_.planner;
   config.ipopt = false;  // an "auto" solve that needs Ipopt goes on to a worker
+  // The pool already runs one solve per core: a request's starts stay on this thread (start
+  // threads on top of it oversubscribe the cores and add hand-offs to a 0.15 ms solve).
+  config.solver_threads = 1;
   Planner planner(config);
   while (true) {
     Item item;
