@@ -106,20 +106,7 @@ class Reader {
   /// with data; returns how many it passed on. The loan is returned even if fn throws.
   template <class Fn>
   int Take(Fn&& fn) const {
-    int passed = 0;
-    for (;;) {
-      std::array<void*, kBatch> samples{};
-      std::array<dds_sample_info_t, kBatch> infos{};
-      const dds_return_t n =
-          Check(dds_take(reader_.get(), samples.data(), infos.data(), kBatch, kBatch), "dds_take");
-      if (n == 0) return passed;
-      Loan loan{reader_.get(), samples.data(), n};
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        fn(*static_cast<const T*>(samples[i]), infos[i]);
-        ++passed;
-      }
-    }
+    return TakeSamples(fn, /*with_states=*/false);
   }
 
   /// The DDS participant (GUID as 32 hex digits) of the matched writer that wrote a sample
@@ -142,16 +129,7 @@ class Reader {
   /// change (disposed, no writers); only their key fields are valid.
   template <class Fn>
   int TakeWithStates(Fn&& fn) const {
-    int passed = 0;
-    for (;;) {
-      std::array<void*, kBatch> samples{};
-      std::array<dds_sample_info_t, kBatch> infos{};
-      const dds_return_t n =
-          Check(dds_take(reader_.get(), samples.data(), infos.data(), kBatch, kBatch), "dds_take");
-      if (n == 0) return passed;
-      Loan loan{reader_.get(), samples.data(), n};
-      for (dds_return_t i = 0; i < n; ++i, ++passed) fn(*static_cast<const T*>(samples[i]), infos[i]);
-    }
+    return TakeSamples(fn, /*with_states=*/true);
   }
 
   /// Triggers while the reader holds samples; attach it to a WaitSet.
@@ -176,6 +154,23 @@ class Reader {
     dds_return_t n;
     ~Loan() { dds_return_loan(reader, samples, n); }
   };
+  template <class Fn>
+  int TakeSamples(Fn& fn, bool with_states) const {
+    int passed = 0;
+    for (;;) {
+      std::array<void*, kBatch> samples{};
+      std::array<dds_sample_info_t, kBatch> infos{};
+      const dds_return_t n =
+          Check(dds_take(reader_.get(), samples.data(), infos.data(), kBatch, kBatch), "dds_take");
+      if (n == 0) return passed;
+      Loan loan{reader_.get(), samples.data(), n};
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!with_states && !infos[i].valid_data) continue;
+        fn(*static_cast<const T*>(samples[i]), infos[i]);
+        ++passed;
+      }
+    }
+  }
   Entity reader_;
   Entity read_condition_;
 };
