@@ -34,6 +34,29 @@ declare -A NETNS_ADDR=()
 
 netns_log() { echo "netns: $*" >&2; }
 
+# The arguments every netns scenario script takes (--server --client --request --scenario
+# --log-dir) into the variables of those names; exits 77 (skip) without root, 1 when the
+# server, client or request is missing, 2 on an unknown argument.
+#   netns_scenario_args SCRIPT_NAME "$@"
+netns_scenario_args() {
+  local name=$1 f; shift
+  server="" client="" request="" scenario="" log_dir=""
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --server) server="$2"; shift 2 ;;
+      --client) client="$2"; shift 2 ;;
+      --request) request="$2"; shift 2 ;;
+      --scenario) scenario="$2"; shift 2 ;;
+      --log-dir) log_dir="$2"; shift 2 ;;
+      *) echo "$name: unknown argument '$1'" >&2; exit 2 ;;
+    esac
+  done
+  [ "$(id -u)" -eq 0 ] || { echo "SKIP: network namespaces need root"; exit 77; }
+  for f in "$server" "$client" "$request"; do
+    [ -n "$f" ] && [ -e "$f" ] || { echo "FAIL: missing program or request '$f'" >&2; exit 1; }
+  done
+}
+
 _netns_sw() { echo "$NETNS_PREFIX-sw"; }
 _netns_ns() { echo "$NETNS_PREFIX-$1"; }
 

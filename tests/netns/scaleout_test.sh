@@ -22,21 +22,9 @@
 # exactly_once, else 800), TLQR_EPS (0.1).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-server="" client="" request="" scenario="" log_dir=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --server) server="$2"; shift 2 ;;
-    --client) client="$2"; shift 2 ;;
-    --request) request="$2"; shift 2 ;;
-    --scenario) scenario="$2"; shift 2 ;;
-    --log-dir) log_dir="$2"; shift 2 ;;
-    *) echo "scaleout_test: unknown argument '$1'" >&2; exit 2 ;;
-  esac
-done
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: network namespaces need root"; exit 77; }
-for f in "$server" "$client" "$request"; do
-  [ -n "$f" ] && [ -e "$f" ] || { echo "FAIL: missing program or request '$f'" >&2; exit 1; }
-done
+# shellcheck source=netns.sh
+source "$here/netns.sh"
+netns_scenario_args scaleout_test "$@"
 case "$scenario" in
   exactly_once) subnet=10.231.20 ;;
   kill) subnet=10.231.21 ;;
@@ -45,8 +33,6 @@ case "$scenario" in
 esac
 
 NETNS_PREFIX="tsc$$"
-# shellcheck source=netns.sh
-source "$here/netns.sh"
 say() { echo "scaleout_test[$scenario]: $*" >&2; }
 fail() { say "FAIL: $*"; [ -z "${work:-}" ] || tail -n 15 "$work"/s*.log >&2 2>/dev/null; exit 1; }
 

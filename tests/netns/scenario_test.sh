@@ -18,25 +18,11 @@
 # (default 4), TLQR_RUN_ARGS (more `tlqr_client run` flags).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-server="" client="" request="" scenario="" log_dir=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --server) server="$2"; shift 2 ;;
-    --client) client="$2"; shift 2 ;;
-    --request) request="$2"; shift 2 ;;
-    --scenario) scenario="$2"; shift 2 ;;
-    --log-dir) log_dir="$2"; shift 2 ;;
-    *) echo "scenario_test: unknown argument '$1'" >&2; exit 2 ;;
-  esac
-done
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: network namespaces need root"; exit 77; }
-for f in "$server" "$client" "$request"; do
-  [ -n "$f" ] && [ -e "$f" ] || { echo "FAIL: missing program or request '$f'" >&2; exit 1; }
-done
-case "$scenario" in restart|faults) ;; *) echo "FAIL: --scenario restart|faults" >&2; exit 2 ;; esac
-
 # shellcheck source=netns.sh
 source "$here/netns.sh"
+netns_scenario_args scenario_test "$@"
+case "$scenario" in restart|faults) ;; *) echo "FAIL: --scenario restart|faults" >&2; exit 2 ;; esac
+
 say() { echo "scenario_test[$scenario]: $*" >&2; }
 fail() { say "FAIL: $*"; [ -z "${work:-}" ] || tail -n 20 "$work"/*.log >&2 2>/dev/null; exit 1; }
 
