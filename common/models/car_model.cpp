@@ -2,46 +2,17 @@
 // State (px, py, theta), control (v, phi), wheelbase L.
 #include <cmath>
 
-#include "models/model.hpp"
+#include "models/fixed_size_model.hpp"
 #include "models/model_params.hpp"
 
 namespace tlqr {
 namespace {
 
-class CarModel final : public Model {
+class CarModel final : public FixedSizeModel<CarModel, 3, 2> {
  public:
   explicit CarModel(double wheelbase) : L_(wheelbase) {}
 
   const ModelInfo& info() const override;
-
-  void Step(double dt, const VecRef& x, const VecRef& u,
-            Eigen::Ref<Eigen::VectorXd> next) const override {
-    StepT(dt, x, u, next);
-  }
-  void Jacobians(double dt, const VecRef& x, const VecRef& u, Eigen::Ref<Eigen::MatrixXd> A,
-                 Eigen::Ref<Eigen::MatrixXd> B) const override {
-    JacobiansT(dt, x, u, A, B);
-  }
-  void WeightedHessian(double dt, const VecRef& x, const VecRef& u, const VecRef& lambda,
-                       Eigen::Ref<Eigen::MatrixXd> H) const override {
-    WeightedHessianT(dt, x, u, lambda, H);
-  }
-  void StepRaw(double dt, const double* x, const double* u, double* next) const override {
-    Eigen::Map<Eigen::Vector3d> n(next);
-    StepT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u), n);
-  }
-  void JacobiansRaw(double dt, const double* x, const double* u, double* A,
-                    double* B) const override {
-    Eigen::Map<Eigen::Matrix3d> a(A);
-    Eigen::Map<Eigen::Matrix<double, 3, 2>> b(B);
-    JacobiansT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u), a, b);
-  }
-  void WeightedHessianRaw(double dt, const double* x, const double* u, const double* lambda,
-                          double* H) const override {
-    Eigen::Map<Eigen::Matrix<double, 5, 5>> h(H);
-    WeightedHessianT(dt, Eigen::Map<const Eigen::Vector3d>(x), Eigen::Map<const Eigen::Vector2d>(u),
-                     Eigen::Map<const Eigen::Vector3d>(lambda), h);
-  }
 
   void DerivativesRaw(double dt, const double* x, const double* u, const double* lambda,
                       double* A, double* B, double* H) const override {
@@ -69,6 +40,7 @@ class CarModel final : public Model {
   }
 
  private:
+  friend class FixedSizeModel<CarModel, 3, 2>;
   template <class X, class U, class N>
   void StepT(double dt, const X& x, const U& u, N& next) const {
     const double v = u(0), phi = u(1), th = x(2);
