@@ -26,3 +26,8 @@ target_include_directories(scaleout_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/in
 target_link_libraries(scaleout_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(scaleout_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(scaleout_bench tlqr_server)
+
+# The multi-start strategy against a reference search of pure random starts, several
+# scenarios and models (issue 5: evidence that it is not tuned to the paper scenario).
+add_executable(start_search start_search.cpp)
+target_link_libraries(start_search PRIVATE tlqr_core tlqr_warnings)

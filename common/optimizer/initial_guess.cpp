@@ -100,24 +100,69 @@ InitialGuess MakeGuess(const PlanningProblem& p, std::string_view strategy, unsi
                               "'; use auto, zero, interpolate or random");
 }
 
+int TotalStarts(std::string_view strategy, int starts) {
+  return strategy == "auto" ? std::max(starts, kAutoStarts) : starts;
+}
+
+StartSchedule ScheduleStarts(int total, int K) {
+  StartSchedule s;
+  s.first = total;
+  if (total > kAutoStarts && K >= 2) {
+    s.first = std::max(kAutoStarts, (3 * total + 7) / 8);
+    s.moves = total - s.first;
+  }
+  return s;
+}
+
 std::vector<InitialGuess> MakeInitialGuesses(const PlanningProblem& p, std::string_view strategy,
                                              int starts) {
   if (starts < 1) throw std::invalid_argument("starts: must be >= 1");
+  if (!IsGuessStrategy(strategy)) MakeGuess(p, strategy);  // throws with the message
+  const int first = ScheduleStarts(TotalStarts(strategy, starts), p.K).first;
   std::vector<InitialGuess> guesses;
-  guesses.reserve(starts);
+  guesses.reserve(first);
   if (strategy == "auto") {
     // Never the degenerate zero guess alone: the straight line, the paper's guess, and
     // smooth random ones; the best feasible plan wins.
     guesses.push_back(InterpolateGuess(p));
     guesses.push_back(ZeroGuess(p));
-    const int total = std::max(starts, kAutoStarts);
-    for (int i = 1; static_cast<int>(guesses.size()) < total; ++i)
+    for (int i = 1; static_cast<int>(guesses.size()) < first; ++i)
       guesses.push_back(RandomGuess(p, i));
     return guesses;
   }
   guesses.push_back(MakeGuess(p, strategy, 0));
-  for (int i = 1; i < starts; ++i) guesses.push_back(RandomGuess(p, i));
+  for (int i = 1; i < first; ++i) guesses.push_back(RandomGuess(p, i));
   return guesses;
+}
+
+InitialGuess ShiftGuess(const PlanningProblem& p, const Eigen::MatrixXd& u0, int round, int k,
+                        bool fresh) {
+  const int K = p.K;
+  int a = 0, b = K - 1;
+  bool earlier = true;
+  if (fresh && k < 2) {
+    earlier = k == 0;
+  } else {
+    std::mt19937_64 rng(0xC3C3ull * (static_cast<unsigned long long>(round) * 101 + k + 11));
+    std::uniform_int_distribution<int> step(0, K - 1);
+    a = step(rng), b = step(rng);
+    while (b == a) b = step(rng);
+    if (a > b) std::swap(a, b);
+    earlier = rng() & 1;
+    if (rng() & 1) a = 0;
+    else b = K - 1;
+  }
+  Eigen::MatrixXd u = u0;
+  if (earlier) {
+    for (int t = a; t < b; ++t) u.col(t) = u0.col(t + 1);
+  } else {
+    for (int t = a + 1; t <= b; ++t) u.col(t) = u0.col(t - 1);
+  }
+  InitialGuess g;
+  g.traj.controls = Clamp(p, std::move(u));
+  g.traj.states = Rollout(p, g.traj.controls);
+  g.label = "shift#" + std::to_string(round) + "." + std::to_string(k);
+  return g;
 }
 
 InitialGuess GuessFromWarmStart(const PlanningProblem& p, const WarmStart& w) {

@@ -1,6 +1,7 @@
 #include "planner/planner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <exception>
 #include <limits>
@@ -71,24 +72,23 @@ struct Planner::Impl {
     std::string backend;
   };
 
-  // The starts on the primary backend: riccati ones in parallel, Ipopt ones in order.
-  // "auto" then re-solves failed starts (not timeouts: the time is gone) on Ipopt, in
-  // order, when no riccati start returned a plan.
-  std::vector<Outcome> SolveStarts(const std::string& solver, const PlanningProblem& problem,
-                                   const std::vector<InitialGuess>& guesses,
-                                   const SolveOptions& options,
-                                   std::optional<Clock::time_point> deadline) {
-    const std::string primary = solver == "auto" ? config.auto_solver : solver;
+  // One batch of guesses on `backend` ("ipopt" or "riccati"): riccati ones in parallel,
+  // Ipopt ones in order; a guess whose turn comes after the deadline is not tried.
+  void SolveBatch(const std::string& backend, const PlanningProblem& problem,
+                  const std::vector<InitialGuess>& guesses, const SolveOptions& options,
+                  std::optional<Clock::time_point> deadline, int first_index,
+                  Outcome* out) {
     const int n = static_cast<int>(guesses.size());
-    std::vector<Outcome> out(n);
-    auto expired = [&](int i) { return i > 0 && deadline && Clock::now() > *deadline; };
-    if (primary == "ipopt") {
+    auto expired = [&](int i) {
+      return first_index + i > 0 && deadline && Clock::now() > *deadline;
+    };
+    if (backend == "ipopt") {
       for (int i = 0; i < n && !expired(i); ++i) {
         ++solves;
         out[i].result = ipopt->Solve(problem, guesses[i], options);
         out[i].backend = "ipopt";
       }
-      return out;
+      return;
     }
     pool.Run(n, [&](int worker, int i) {
       if (expired(i)) return;
@@ -96,7 +96,20 @@ struct Planner::Impl {
       out[i].result = riccati[worker]->Solve(problem, guesses[i], options);
       out[i].backend = std::string(riccati[worker]->name());
     });
-    if (solver != "auto") return out;
+  }
+
+  // The first guesses on the primary backend. "auto" then re-solves failed starts (not
+  // timeouts: the time is gone) on Ipopt, in order, when no riccati start returned a plan.
+  std::vector<Outcome> SolveStarts(const std::string& solver, const PlanningProblem& problem,
+                                   const std::vector<InitialGuess>& guesses,
+                                   const SolveOptions& options,
+                                   std::optional<Clock::time_point> deadline) {
+    const std::string primary = solver == "auto" ? config.auto_solver : solver;
+    const int n = static_cast<int>(guesses.size());
+    std::vector<Outcome> out(n);
+    SolveBatch(primary, problem, guesses, options, deadline, 0, out.data());
+    if (solver != "auto" || primary == "ipopt") return out;
+    auto expired = [&](int i) { return i > 0 && deadline && Clock::now() > *deadline; };
     bool any_ok = false;
     for (const Outcome& o : out) any_ok |= o.result && o.result->status == Status::kOk;
     for (int i = 0; i < n && !any_ok; ++i) {
@@ -113,6 +126,45 @@ struct Planner::Impl {
       o.backend = "ipopt";
     }
     return out;
+  }
+
+  // The refinement moves (initial_guess.hpp): rounds of kMoveBatch time-shifted copies of
+  // the incumbent (the best plan so far, ties to the lowest index), solved on the primary
+  // backend and appended to `out`. Deterministic: a round depends only on the outcomes of
+  // the rounds before it, never on which thread solved what.
+  void SolveMoves(const std::string& solver, const PlanningProblem& problem, int moves,
+                  const SolveOptions& options, std::optional<Clock::time_point> deadline,
+                  std::vector<Outcome>& out) {
+    const std::string primary = solver == "auto" ? config.auto_solver : solver;
+    int best = BestIndex(out, 0, -1);
+    if (best < 0) return;  // nothing to refine
+    bool fresh = true;
+    for (int round = 0, done = 0; done < moves; ++round) {
+      if (deadline && Clock::now() > *deadline) return;
+      const int n = std::min(kMoveBatch, moves - done);
+      std::vector<InitialGuess> guesses;
+      for (int k = 0; k < n; ++k)
+        guesses.push_back(ShiftGuess(problem, out[best].result->traj.controls, round, k, fresh));
+      const int first = static_cast<int>(out.size());
+      out.resize(first + n);
+      SolveBatch(primary, problem, guesses, options, deadline, first, out.data() + first);
+      const double before = out[best].result->cost;
+      best = BestIndex(out, first, best);
+      fresh = out[best].result->cost < before - 1e-9 * (1 + std::abs(before));
+      done += n;
+    }
+  }
+
+  // The best feasible outcome among `incumbent` and out[from..], ties to the lowest index;
+  // -1 when there is none.
+  static int BestIndex(const std::vector<Outcome>& out, int from, int incumbent) {
+    int best = incumbent;
+    for (int i = from; i < static_cast<int>(out.size()); ++i) {
+      const auto& r = out[i].result;
+      if (!r || r->status != Status::kOk) continue;
+      if (best < 0 || r->cost < out[best].result->cost) best = i;
+    }
+    return best;
   }
 
   Plan SolveValid(const Request& request, Clock::time_point t0,
@@ -148,9 +200,12 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
                                std::optional<Clock::time_point> deadline) {
   const PlanningProblem problem = BuildProblem(request);
   std::vector<InitialGuess> guesses;
+  const StartSchedule schedule =
+      request.warm_start ? ScheduleStarts(request.starts, problem.K)
+                         : ScheduleStarts(TotalStarts(request.initial_guess, request.starts), problem.K);
   if (request.warm_start) {
     guesses.push_back(GuessFromWarmStart(problem, *request.warm_start));
-    for (int i = 1; i < request.starts; ++i) guesses.push_back(MakeGuess(problem, "random", i));
+    for (int i = 1; i < schedule.first; ++i) guesses.push_back(MakeGuess(problem, "random", i));
   } else {
     guesses = MakeInitialGuesses(problem, request.initial_guess, request.starts);
   }
@@ -165,6 +220,7 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
     return Plan::Failure(Status::kInternalError,
                          "planner: this solve needs the Ipopt fallback, which this planner may not run");
   }
+  SolveMoves(request.solver, problem, schedule.moves, options, deadline, outcomes);
   // Best feasible plan, ties to the lowest index; else the first failure.
   std::optional<SolveResult> best, first_failure;
   std::string best_backend;

@@ -122,6 +122,50 @@ TEST(Planner, MoreStartsNeverGiveAWorsePlan) {
   EXPECT_EQ(eight.details.starts_tried, 8);
 }
 
+// Issue 5: 32 starts reach the best known optimum of PROBLEM.md (a 1,300-start search), with
+// the start strategy that every model and scenario gets.
+TEST(PlannerStarts, ThirtyTwoStartsReachTheBestKnownOptimumOfThePaperScenario) {
+  Planner planner;
+  Request r = testing::PaperRequest();
+  r.starts = 32;
+  for (const char* solver : {"riccati", "auto"}) {
+    r.solver = solver;
+    const Plan plan = SolveAndCheck(planner, r);
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    EXPECT_NEAR(plan.cost, testing::kPaperBestCost, 1e-4) << solver;
+    EXPECT_GE(plan.cost, testing::kPaperBestCost - 1e-7) << solver;
+    EXPECT_EQ(plan.details.starts_tried, 32);
+    EXPECT_EQ(plan.details.solver, "riccati");
+    EXPECT_NEAR(plan.nominal.states(0, r.horizon), -0.49890826, 1e-4);  // PROBLEM.md's x_K
+    EXPECT_NEAR(plan.nominal.states(1, r.horizon), 0.99263850, 1e-4);
+    EXPECT_NEAR(plan.nominal.states(2, r.horizon), 0.00443564, 1e-4);
+  }
+}
+
+// Elsewhere (another model, obstacles, a sideways goal) more starts are never worse than
+// the default 4 and the plans stay feasible.
+TEST(PlannerStarts, ThirtyTwoStartsAreAtLeastAsGoodAsFourOnOtherCases) {
+  Planner planner;
+  Request unicycle = testing::PaperRequest();
+  unicycle.model = "unicycle";
+  unicycle.obstacles = {{{-1.0, 0.75}, 0.1}};
+  Request obstacle = testing::PaperRequest();
+  obstacle.obstacles = {{{-1.0, 0.75}, 0.1}};
+  int strictly_better = 0;
+  for (Request r : {testing::SidewaysRequest(), obstacle, unicycle}) {
+    r.solver = "riccati";
+    const Plan four = SolveAndCheck(planner, r);
+    r.starts = 32;
+    const Plan many = SolveAndCheck(planner, r);
+    ASSERT_TRUE(four.ok() && many.ok()) << four.message << many.message;
+    EXPECT_LE(many.cost, four.cost + 1e-12) << r.model;
+    strictly_better += many.cost < four.cost * (1 - 1e-3);
+  }
+  // On the car cases the 4 default starts stop 1-3 % above the best of 32 (measured by
+  // bench/start_search): the extra starts must find something.
+  EXPECT_GE(strictly_better, 2);
+}
+
 TEST(Planner, NoiseEpsAddsThePredictedCovariance) {
   Planner planner;
   Request r = testing::PaperRequest();
@@ -166,12 +210,18 @@ TEST(PlannerThreads, PlanDoesNotDependOnTheNumberOfSolverThreads) {
     EXPECT_EQ(p.details.solver, "riccati");
     EXPECT_EQ((p.nominal.states - plans[0].nominal.states).cwiseAbs().maxCoeff(), 0.0);
   }
-  // The serial loop over the same guesses picks the same start: the best, ties to the lowest.
+  // The serial loop over the same guesses picks the same start: the best, ties to the lowest
+  // (4 starts: all of them initial guesses, no refinement moves).
+  r.starts = 4;
+  Planner serial_planner;
+  plans[0] = serial_planner.Solve(r);
+  ASSERT_TRUE(plans[0].ok()) << plans[0].message;
   const PlanningProblem problem = BuildProblem(r);
   auto opt = MakeRiccatiOptimizer();
   double best = INFINITY;
   int best_index = -1;
   const std::vector<InitialGuess> guesses = MakeInitialGuesses(problem, r.initial_guess, r.starts);
+  ASSERT_EQ(guesses.size(), 4u);
   for (int i = 0; i < static_cast<int>(guesses.size()); ++i) {
     const SolveResult s = opt->Solve(problem, guesses[i], {});
     if (s.status == Status::kOk && s.cost < best) best = s.cost, best_index = i;
