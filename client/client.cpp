@@ -19,7 +19,7 @@
 namespace tlqr::client {
 
 namespace {
-constexpr dds_attach_t kPlans = 1, kEvents = 2, kStop = 3, kStatus = 4;
+constexpr dds_attach_t kStop = 1, kStatus = 2;
 // How often a waiting request checks that its server is still live (takeover latency).
 constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
 constexpr size_t kMaxReplies = 4096;  // request ids (and plan ids) remembered, oldest dropped first
@@ -105,38 +105,50 @@ struct Client::Impl {
     event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
     plans.emplace(p, plan_topic, dds::qos::PlanReader());
     events.emplace(p, event_topic, dds::qos::ReplanEvent());
-    thread = std::thread([this] { Loop(); });
+    // Plans and events are taken on Cyclone's delivering thread: a waiting caller is woken
+    // straight from there (a thread of ours in between costs a wake-up per reply).
+    plans->OnDataAvailable([this] { TakePlans(); });
+    events->OnDataAvailable([this] { TakeEvents(); });
+    if (directory) thread = std::thread([this] { Loop(); });
   }
 
   ~Impl() {
     stop.Trigger();
-    thread.join();
+    if (thread.joinable()) thread.join();
+    // The readers go first: their callbacks use the members below them.
+    plans.reset();
+    events.reset();
   }
 
+  void TakePlans() {
+    plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+      try {
+        OnPlan(dds::ToPlanMessage(s));
+      } catch (const std::exception&) {
+        // A malformed plan is not ours to answer; the request will time out and retry.
+      }
+    });
+  }
+
+  void TakeEvents() {
+    events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) {
+      {
+        std::lock_guard lock(mutex);
+        new_events.push_back(dds::ToReplanEvent(s));
+        if (new_events.size() > kMaxReplies) new_events.erase(new_events.begin());
+      }
+      changed.notify_all();
+    });
+  }
+
+  /// The server directory follows the servers' statuses on a thread of its own.
   void Loop() {
     dds::WaitSet waitset(participant);
-    waitset.Attach(plans->read_condition(), kPlans);
-    waitset.Attach(events->read_condition(), kEvents);
-    if (directory) waitset.Attach(directory->read_condition(), kStatus);
+    waitset.Attach(directory->read_condition(), kStatus);
     waitset.Attach(stop.get(), kStop);
     while (!stop.triggered()) {
       waitset.WaitForever();
-      if (directory) directory->Poll();
-      plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
-        try {
-          OnPlan(dds::ToPlanMessage(s));
-        } catch (const std::exception&) {
-          // A malformed plan is not ours to answer; the request will time out and retry.
-        }
-      });
-      events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) {
-        {
-          std::lock_guard lock(mutex);
-          new_events.push_back(dds::ToReplanEvent(s));
-          if (new_events.size() > kMaxReplies) new_events.erase(new_events.begin());
-        }
-        changed.notify_all();
-      });
+      directory->Poll();
     }
   }
 

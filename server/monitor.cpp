@@ -46,6 +46,7 @@ struct ReplanMonitor::Impl {
   Solves solves;
   std::string server_id;
   Owns owns;
+  Published published;
   dds::Topic<tlqr_idl_Plan> plan_topic;
   dds::Topic<tlqr_idl_TrackingReport> report_topic;
   dds::Topic<tlqr_idl_ReplanEvent> event_topic;
@@ -70,11 +71,11 @@ struct ReplanMonitor::Impl {
   std::thread thread;
 
   Impl(ReplanMonitor& o, const dds::Participant& p, MonitorConfig c, Submit s, Solves n,
-       std::string id, Owns w)
+       std::string id, Owns w, Published pub)
       : owner(o), config(c), submit(std::move(s)), solves(std::move(n)), server_id(std::move(id)),
-        owns(std::move(w)),
+        owns(std::move(w)), published(std::move(pub)),
         plan_topic(p), report_topic(p), event_topic(p),
-        plans(p, plan_topic, dds::qos::PlanReader()),
+        plans(p, plan_topic, dds::qos::PeerPlanReader()),
         reports(p, report_topic, dds::qos::Tracking()),
         plan_writer(p, plan_topic, dds::qos::PlanWriter()),
         events(p, event_topic, dds::qos::ReplanEvent()), stop(p), waitset(p) {
@@ -227,6 +228,7 @@ struct ReplanMonitor::Impl {
     }
     if (next) {
       plan_writer.Write(dds::PlanSample(*next).get());
+      if (published) published(*next);
       ++owner.replans_;
       event.kind = dds::ReplanEventKind::kPublished;
       event.status = Status::kOk;
@@ -249,9 +251,11 @@ struct ReplanMonitor::Impl {
 };
 
 ReplanMonitor::ReplanMonitor(const dds::Participant& participant, MonitorConfig config,
-                             Submit submit, Solves solves, std::string server_id, Owns owns)
+                             Submit submit, Solves solves, std::string server_id, Owns owns,
+                             Published published)
     : impl_(std::make_unique<Impl>(*this, participant, config, std::move(submit),
-                                   std::move(solves), std::move(server_id), std::move(owns))) {}
+                                   std::move(solves), std::move(server_id), std::move(owns),
+                                   std::move(published))) {}
 
 void ReplanMonitor::Sweep(std::chrono::milliseconds idle) {
   std::vector<std::string> unregister;

@@ -50,9 +50,12 @@ class ReplanMonitor {
   /// Scale-out (issue 8): true when this server owns the client of `current` (its latest
   /// plan revision), i.e. handles its reports; by default every client is ours.
   using Owns = std::function<bool(const dds::PlanMessage& current)>;
+  /// Told of every revision this monitor publishes (the monitor's plan reader, like the
+  /// server's, does not get its own participant's plans back).
+  using Published = std::function<void(const dds::PlanMessage& revision)>;
 
   ReplanMonitor(const dds::Participant& participant, MonitorConfig config, Submit submit,
-                Solves solves, std::string server_id, Owns owns = {});
+                Solves solves, std::string server_id, Owns owns = {}, Published published = {});
   ~ReplanMonitor();
   ReplanMonitor(const ReplanMonitor&) = delete;
   ReplanMonitor& operator=(const ReplanMonitor&) = delete;
@@ -60,7 +63,8 @@ class ReplanMonitor {
   /// Stops following reports; replans in flight still publish when they finish, so drain
   /// the solver pool before destroying the monitor.
   void Stop();
-  /// Follows `plan` now, as if it had arrived on the plan topic (which it also will).
+  /// Follows `plan` now: a plan of this participant (the server's reply), which the
+  /// monitor's reader does not receive (it reads other participants' plans only).
   void Follow(const dds::PlanMessage& plan);
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.

@@ -3,7 +3,10 @@
 namespace tlqr::server {
 
 void PlanStore::Add(dds::PlanMessage plan, Clock::time_point now) {
-  auto p = std::make_shared<const dds::PlanMessage>(std::move(plan));
+  Add(std::make_shared<const dds::PlanMessage>(std::move(plan)), now);
+}
+
+void PlanStore::Add(std::shared_ptr<const dds::PlanMessage> p, Clock::time_point now) {
   std::lock_guard lock(mutex_);
   Client& c = clients_[p->client_id];
   c.active = now;

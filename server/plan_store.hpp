@@ -32,6 +32,8 @@ class PlanStore {
 
   /// A plan sample seen on the topic (any server's) at `now`.
   void Add(dds::PlanMessage plan, Clock::time_point now);
+  /// The same for a plan this server holds already (its own replies: no copy).
+  void Add(std::shared_ptr<const dds::PlanMessage> plan, Clock::time_point now);
   /// A request from `client_id` seen at `now` (keeps the client active).
   void Touch(const std::string& client_id, Clock::time_point now);
   /// The reply to (client, request) if one was published, by any server.

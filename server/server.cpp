@@ -20,7 +20,10 @@ namespace tlqr::server {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr dds_attach_t kRequests = 1, kStop = 2, kPlans = 3, kStatus = 4;
+constexpr dds_attach_t kStop = 2, kPlans = 3, kStatus = 4, kDeferred = 5;
+
+/// True on a thread that holds Impl::intake (see there).
+thread_local bool t_in_intake = false;
 constexpr const char* kVersion = "0.1.0";
 
 /// How a reply touches the idempotency cache.
@@ -52,6 +55,18 @@ struct Server::Impl {
   dds::Reader<tlqr_idl_Plan> plan_reader;  // every server's plans: the PlanStore
   dds::ServerDirectory directory;          // the live servers
   dds::GuardCondition stop;
+  // Requests are taken on Cyclone's delivering thread (a request listener: no wake-up of a
+  // thread of ours before the solver's). Intake (taking plans, statuses and requests, and
+  // judging them) runs under `intake`, there or on the main thread, never both at once, and
+  // in that order, so a retry's reply and a client's sticky owner are known before its
+  // request is judged. Plans are never written under `intake`: a write can wait for
+  // acknowledgements that Cyclone's receive thread, waiting for `intake`, would have to
+  // process. Those writes (refusals, repeated replies, takeovers) are deferred to the main
+  // thread; solved replies are written by the solver threads.
+  std::mutex intake;
+  std::mutex deferred_mutex;
+  std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> deferred;
+  dds::GuardCondition deferred_ready;
   RequestCache cache;
   PlanStore store;
   std::mutex written_mutex;
@@ -75,9 +90,10 @@ struct Server::Impl {
         plans(participant, plan_topic,
               dds::qos::PlanWriter(pool->capacity() + 2 * pool->workers() + 64)),
         status(participant, status_topic, dds::qos::ServerStatus(config.lease)),
-        plan_reader(participant, plan_topic, dds::qos::PlanReader()),
+        plan_reader(participant, plan_topic, dds::qos::PeerPlanReader()),
         directory(participant),
         stop(participant),
+        deferred_ready(participant),
         cache(config.cache_entries, config.cache_bytes) {
     if (config.monitor.enabled || config.monitor_only) {
       monitor = std::make_unique<ReplanMonitor>(
@@ -86,7 +102,8 @@ struct Server::Impl {
           [this] { return pool->solves(); }, config.server_id,
           [this](const dds::PlanMessage& current) {
             return config.monitor_only || Owner(current.client_id, current.server_id) == config.server_id;
-          });
+          },
+          [this](const dds::PlanMessage& revision) { store.Add(revision, Clock::now()); });
     }
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
     spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
@@ -117,15 +134,27 @@ struct Server::Impl {
     return owner == config.server_id || owner.empty();  // empty: none live (draining), say busy
   }
 
-  void Publish(const dds::PlanMessage& m, const char* what = "reply") {
+  /// Writes a plan and records it in this server's own store (its plan reader does not get
+  /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
+  void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
+    if (t_in_intake) {
+      {
+        std::lock_guard lock(deferred_mutex);
+        deferred.emplace_back(m, what);
+      }
+      deferred_ready.Trigger();
+      return;
+    }
+    const auto now = Clock::now();
     {
       std::lock_guard lock(written_mutex);
-      written[m.client_id] = Clock::now();
+      written[m->client_id] = now;
     }
-    plans.Write(dds::PlanSample(m).get());
+    plans.Write(dds::PlanSample(*m).get());
     ++replies_total;
-    spdlog::debug("{} {}/{}: {} ({})", what, m.client_id, m.request_id, ToString(m.plan.status),
-                  m.plan.plan_id);
+    store.Add(m, now);
+    spdlog::debug("{} {}/{}: {} ({})", what, m->client_id, m->request_id, ToString(m->plan.status),
+                  m->plan.plan_id);
   }
 
   /// `echo`: the reply carries the request (for replanning: only requests that passed
@@ -155,7 +184,7 @@ struct Server::Impl {
     // The in-process monitor learns the plan before the client can report on it (over the
     // plan topic a fast client's first report could overtake it and be ignored).
     if (monitor) monitor->Follow(*reply);
-    Publish(*reply);
+    Publish(reply);
   }
 
   /// The one place where a request becomes a reply (now, or when its solve finishes).
@@ -182,7 +211,7 @@ struct Server::Impl {
         return;  // the reply to the first copy answers this retry too
       case RequestCache::Lookup::kAnswered:
         spdlog::debug("retry {}/{}: same reply again", m->client_id, m->request_id);
-        Publish(*cached);
+        Publish(cached);
         return;
       case RequestCache::Lookup::kConflict:
         throw Rejection(Status::kInvalidRequest,
@@ -197,7 +226,7 @@ struct Server::Impl {
     if (auto existing = store.Reply(m->client_id, m->request_id)) {
       spdlog::info("retry {}/{}: republishing the reply of {} ({})", m->client_id, m->request_id,
                    existing->server_id, existing->plan.plan_id);
-      if (cache.Finish(m->client_id, m->request_id, existing, true)) Publish(*existing);
+      if (cache.Finish(m->client_id, m->request_id, existing, true)) Publish(existing);
       return;
     }
     if (draining) {
@@ -225,6 +254,37 @@ struct Server::Impl {
                           " requests already queued; retry later",
                       Keep::kForget);
     }
+  }
+
+  /// Writes what intake deferred (main thread, not under `intake`).
+  void PublishDeferred() {
+    deferred_ready.Reset();
+    std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> batch;
+    {
+      std::lock_guard lock(deferred_mutex);
+      batch.swap(deferred);
+    }
+    for (const auto& [m, what] : batch) {
+      try {
+        Publish(m, what);
+      } catch (const std::exception& e) {
+        spdlog::error("{} to {}/{} failed: {}", what, m->client_id, m->request_id, e.what());
+      }
+    }
+  }
+
+  /// Plans, membership, then requests (see `intake`); on any thread.
+  void Intake() {
+    std::lock_guard lock(intake);
+    t_in_intake = true;
+    try {
+      TakePlans();
+      directory.Poll();
+      TakeRequests();
+    } catch (const std::exception& e) {
+      spdlog::error("intake: {}", e.what());
+    }
+    t_in_intake = false;
   }
 
   void TakeRequests() {
@@ -276,7 +336,7 @@ struct Server::Impl {
       spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
                    p->plan.revision, p->server_id);
       try {
-        Publish(*p, "republish");
+        Publish(p, "republish");
       } catch (const std::exception& e) {
         spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
       }
@@ -362,30 +422,34 @@ void Server::Shutdown() { impl_->stop.Trigger(); }
 int Server::Run() {
   Impl& s = *impl_;
   dds::WaitSet waitset(s.participant);
-  if (s.requests) waitset.Attach(s.requests->read_condition(), kRequests);
   waitset.Attach(s.plan_reader.read_condition(), kPlans);
   waitset.Attach(s.directory.read_condition(), kStatus);
+  waitset.Attach(s.deferred_ready.get(), kDeferred);
   waitset.Attach(s.stop.get(), kStop);
+  if (s.requests) s.requests->OnDataAvailable([&s] { s.Intake(); });
+  auto adopt = [&s] {
+    std::lock_guard lock(s.intake);
+    t_in_intake = true;
+    s.AdoptOrphans();
+    t_in_intake = false;
+  };
   auto next_status = Clock::now();
   std::uint64_t generation = s.directory.membership().generation();
   while (!s.stop.triggered()) {
     if (Clock::now() >= next_status) {
       s.PublishStatus();
-      s.AdoptOrphans();  // also catches servers that fell silent (lease passed, no event)
+      adopt();  // also catches servers that fell silent (lease passed, no event)
       s.SweepIdle();
       if (s.monitor) s.monitor->Sweep(s.config.client_idle);
       next_status = Clock::now() + s.config.status_period;
     }
     waitset.WaitUntil(next_status);
-    // Plans and membership before requests: a retry's reply, or the sticky owner of a
-    // client, is known before the request is judged.
-    s.TakePlans();
-    s.directory.Poll();
+    s.Intake();
     if (const auto g = s.directory.membership().generation(); g != generation) {
       generation = g;
-      s.AdoptOrphans();
+      adopt();
     }
-    s.TakeRequests();
+    s.PublishDeferred();
   }
   // Drain: late requests get `busy`, queued and running ones are solved and answered.
   spdlog::info("shutting down: answering {} queued and {} running requests", s.pool->queued(),
@@ -396,10 +460,11 @@ int Server::Run() {
   waitset.Detach(s.stop.get());
   while (Clock::now() < grace_end) {
     waitset.WaitUntil(grace_end);
-    s.TakePlans();
-    s.directory.Poll();
-    s.TakeRequests();
+    s.Intake();
+    s.PublishDeferred();
   }
+  if (s.requests) s.requests->StopListening();  // waits for an intake in progress
+  s.PublishDeferred();
   if (s.monitor) s.monitor->Stop();
   s.pool->Drain();
   s.PublishStatus();

@@ -2,6 +2,7 @@
 # tests/CMakeLists.txt. Paths are absolute so that this file does not depend on the includer.
 set(_svc ${CMAKE_CURRENT_LIST_DIR})
 tlqr_add_gtest(dds_test
+  LOCK dds_domain_171  # the DDS cases of endpoint_test.cpp share one domain
   SOURCES ${_svc}/common/dds/mapping_test.cpp ${_svc}/common/dds/endpoint_test.cpp
           ${_svc}/common/dds/membership_test.cpp
   LIBS tlqr_dds)
@@ -17,6 +18,7 @@ target_compile_definitions(server_test PRIVATE
 add_dependencies(server_test tlqr_server)
 add_subdirectory(${_svc}/integration ${CMAKE_CURRENT_BINARY_DIR}/integration)
 tlqr_add_gtest(client_test
+  LOCK dds_domain_224  # every case of client_test.cpp uses its kDomain
   SOURCES ${_svc}/client/client_test.cpp
   LIBS tlqr_client_lib tlqr_dds)
 target_compile_definitions(client_test PRIVATE TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")

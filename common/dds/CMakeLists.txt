@@ -2,6 +2,7 @@
 # and the mapping between the value types and the IDL samples. Never the optimizer.
 add_library(tlqr_dds STATIC
   error.cpp
+  endpoint.cpp
   participant.cpp
   qos.cpp
   waitset.cpp

@@ -5,6 +5,8 @@
 
 #include <array>
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "dds/error.hpp"
@@ -32,6 +34,34 @@ bool WaitForStatus(dds_entity_t entity, uint32_t status, int n, std::chrono::mil
   }
   return true;
 }
+
+/// A data-available callback on a reader, run by Cyclone's own thread that delivers the
+/// data (no hand-off to a thread of ours: one wake-up less per sample on the hot path).
+/// The callback must not block and must not throw. Removing it (destructor) waits for a
+/// callback in progress, so what the callback uses may be destroyed afterwards.
+class DataListener {
+ public:
+  DataListener() = default;
+  DataListener(dds_entity_t reader, std::function<void()> fn);
+  ~DataListener() { reset(); }
+  DataListener(DataListener&& other) noexcept
+      : reader_(std::exchange(other.reader_, 0)), fn_(std::move(other.fn_)) {}
+  DataListener& operator=(DataListener&& other) noexcept {
+    if (this != &other) {
+      reset();
+      reader_ = std::exchange(other.reader_, 0);
+      fn_ = std::move(other.fn_);
+    }
+    return *this;
+  }
+  DataListener(const DataListener&) = delete;
+  DataListener& operator=(const DataListener&) = delete;
+  void reset();
+
+ private:
+  dds_entity_t reader_ = 0;
+  std::unique_ptr<std::function<void()>> fn_;  // heap: its address is the listener's argument
+};
 
 template <class T>
 class Topic {
@@ -136,6 +166,15 @@ class Reader {
   dds_entity_t read_condition() const { return read_condition_.get(); }
   dds_entity_t get() const { return reader_.get(); }
 
+  /// Calls fn() on Cyclone's delivering thread whenever data arrives (fn takes it, with
+  /// Take()); instead of a WaitSet on read_condition(). Samples that arrived before are
+  /// handed over at once. Replaces a previous callback; stays until the reader goes.
+  void OnDataAvailable(std::function<void()> fn) {
+    listener_ = DataListener(reader_.get(), std::move(fn));
+  }
+  /// Removes the callback; waits for one in progress.
+  void StopListening() { listener_.reset(); }
+
   int MatchedWriters() const {
     dds_subscription_matched_status_t s{};
     Check(dds_get_subscription_matched_status(reader_.get(), &s), "dds_get_subscription_matched_status");
@@ -173,6 +212,7 @@ class Reader {
   }
   Entity reader_;
   Entity read_condition_;
+  DataListener listener_;  // last: removed before the reader is deleted
 };
 
 }  // namespace tlqr::dds

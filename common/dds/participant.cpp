@@ -9,7 +9,10 @@ namespace tlqr::dds {
 const char* const kLoopbackConfig =
     "<CycloneDDS><Domain Id=\"any\">"
     "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General>"
+    "<AllowMulticast>false</AllowMulticast>"
+    // Loopback's MTU is 64 KiB: a K=1000 plan (~100 kB) goes in 2 datagrams, not 75
+    // fragments of Cyclone's default 1344 B (its round trip halves).
+    "<MaxMessageSize>65500B</MaxMessageSize><FragmentSize>65000B</FragmentSize></General>"
     "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     "<MaxAutoParticipantIndex>100</MaxAutoParticipantIndex>"
     "<Peers><Peer Address=\"127.0.0.1\"/></Peers></Discovery>"

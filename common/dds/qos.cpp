@@ -52,6 +52,11 @@ Qos& Qos::Lease(std::chrono::milliseconds lease) {
   return *this;
 }
 
+Qos& Qos::IgnoreOwnParticipant() {
+  dds_qset_ignorelocal(qos_.get(), DDS_IGNORELOCAL_PARTICIPANT);
+  return *this;
+}
+
 namespace qos {
 Qos RequestWriter() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 Qos RequestReader() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
@@ -61,6 +66,7 @@ Qos PlanWriter(int depth) {
       DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, depth));
 }
 Qos PlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll()); }
+Qos PeerPlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll().IgnoreOwnParticipant()); }
 Qos Tracking() { return std::move(Qos().Reliable().Volatile().KeepLast(8)); }
 Qos ReplanEvent() { return std::move(Qos().Reliable().Volatile().KeepLast(16)); }
 Qos ServerStatus(std::chrono::milliseconds lease) {

@@ -34,6 +34,8 @@ class Qos {
   /// What a transient-local writer keeps for late joiners once every reader acknowledged
   /// it: the last `depth` samples per instance (the history above bounds the unacknowledged).
   Qos& DurabilityHistory(int depth);
+  /// A reader that does not receive what writers of its own participant write.
+  Qos& IgnoreOwnParticipant();
 
   const dds_qos_t* get() const { return qos_.get(); }
 
@@ -68,6 +70,9 @@ Qos RequestWriter();
 Qos RequestReader();
 Qos PlanWriter(int depth = kPlanDepth);
 Qos PlanReader();
+/// A plan reader of a server: only other participants' plans (the server hands its own plans
+/// to its store and monitor directly: no local delivery, wake-up and copy per reply).
+Qos PeerPlanReader();
 Qos Tracking();
 Qos ReplanEvent();
 /// The status writer offers automatic liveliness with `lease` (scale-out: a dead server's

@@ -2,8 +2,10 @@
 // transient-local history for a late reader, per-client topic filters, guard conditions.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <mutex>
 #include <cstring>
 #include <thread>
 
@@ -104,6 +106,97 @@ TEST_F(Endpoint, GuardConditionWakesAWaitingThread) {
   EXPECT_EQ(woke[0], 7);
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
   EXPECT_TRUE(guard.triggered());
+}
+
+// Waits (bounded) until pred() holds.
+template <class Pred>
+bool Eventually(Pred pred, std::chrono::milliseconds timeout = 5000ms) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  return true;
+}
+
+TEST_F(Endpoint, DataListenerTakesEverySampleIncludingThoseBeforeItWasSet) {
+  Topic<tlqr_idl_TrackingReport> topic(participant_);
+  Reader<tlqr_idl_TrackingReport> reader(participant_, topic, qos::Tracking());
+  Writer<tlqr_idl_TrackingReport> writer(participant_, topic, qos::Tracking());
+  ASSERT_TRUE(writer.WaitForReaders(1, 5000ms));
+  writer.Write(TrackingSample({"before", "p", 0, 0, Eigen::Vector3d(1, 2, 3), 0.1}).get());
+  std::mutex mutex;
+  std::vector<std::string> seen;
+  std::atomic<int> calls{0};
+  // Give the early sample time to sit in the reader before the listener exists.
+  ASSERT_TRUE(Eventually([&] {
+    dds_sample_info_t info;
+    void* buf[1] = {nullptr};
+    const int n = dds_read(reader.get(), buf, &info, 1, 1);
+    if (n > 0) dds_return_loan(reader.get(), buf, n);
+    return n > 0;
+  }));
+  reader.OnDataAvailable([&] {
+    ++calls;
+    reader.Take([&](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) {
+      std::lock_guard lock(mutex);
+      seen.emplace_back(s.client_id);
+    });
+  });
+  for (int i = 0; i < 5; ++i) {
+    writer.Write(TrackingSample({"c" + std::to_string(i), "p", 0, i, Eigen::Vector3d(1, 2, 3), 0.1}).get());
+  }
+  ASSERT_TRUE(Eventually([&] {
+    std::lock_guard lock(mutex);
+    return seen.size() == 6;
+  })) << "seen " << seen.size();
+  {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(seen.front(), "before");
+    EXPECT_EQ(seen.back(), "c4");
+  }
+  reader.StopListening();
+  const int after_stop = calls.load();
+  writer.Write(TrackingSample({"late", "p", 0, 9, Eigen::Vector3d(1, 2, 3), 0.1}).get());
+  WaitSet ws(participant_);
+  ws.Attach(reader.read_condition(), 1);
+  ASSERT_FALSE(ws.Wait(5s).empty()) << "the sample arrives, for the reader, not the listener";
+  EXPECT_EQ(calls.load(), after_stop) << "no callback after StopListening";
+  int late = 0;
+  reader.Take([&](const tlqr_idl_TrackingReport& s, const dds_sample_info_t&) { late += std::string(s.client_id) == "late"; });
+  EXPECT_EQ(late, 1);
+}
+
+TEST_F(Endpoint, PeerPlanReaderGetsOtherParticipantsPlansButNotItsOwn) {
+  Participant other(DomainOptions{171, ""});
+  Topic<tlqr_idl_Plan> topic(participant_), other_topic(other);
+  Reader<tlqr_idl_Plan> peers(participant_, topic, qos::PeerPlanReader());
+  Reader<tlqr_idl_Plan> all(participant_, topic, qos::PlanReader());
+  Writer<tlqr_idl_Plan> own(participant_, topic, qos::PlanWriter());
+  Writer<tlqr_idl_Plan> theirs(other, other_topic, qos::PlanWriter());
+  ASSERT_TRUE(theirs.WaitForReaders(2, 5000ms));
+  ASSERT_TRUE(own.WaitForReaders(1, 5000ms));
+  EXPECT_EQ(own.MatchedReaders(), 1) << "the peer reader does not match its own participant's writer";
+  auto write = [](const Writer<tlqr_idl_Plan>& w, const char* client) {
+    PlanMessage m;
+    m.client_id = client;
+    m.plan = Plan::Failure(Status::kBusy, client);
+    w.Write(PlanSample(m).get());
+  };
+  write(own, "mine");
+  write(theirs, "theirs");
+  std::vector<std::string> via_all, via_peers;
+  ASSERT_TRUE(Eventually([&] {
+    all.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { via_all.emplace_back(s.client_id); });
+    return via_all.size() == 2;
+  }));
+  ASSERT_TRUE(Eventually([&] {
+    peers.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { via_peers.emplace_back(s.client_id); });
+    return !via_peers.empty();
+  }));
+  std::this_thread::sleep_for(100ms);
+  peers.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { via_peers.emplace_back(s.client_id); });
+  EXPECT_EQ(via_peers, std::vector<std::string>{"theirs"});
 }
 
 TEST_F(Endpoint, FailedCallThrowsErrorNamingTheCall) {
