@@ -87,7 +87,8 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
   for (int t = 1; t <= K_; ++t) {
     tmpx2_ = it.x[t] - xg_;
     tmpx_.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
-    tmpx_ += it.lam[t - 1] + it.zxu[t] - it.zxl[t];
+    tmpx_ += it.lam[t - 1];
+    if (xb_) tmpx_ += it.zxu[t] - it.zxl[t];  // without state bounds both stay zero
     if (t < K_) tmpx_ -= atl_[t];
     if (t == K_ && terminal_) tmpx_ += it.nu;
     for (int j = 0; j < n_obs_; ++j) {
@@ -215,8 +216,9 @@ void RiccatiIpm<NX, NU>::AssembleRhs(const Iterate& it, const std::vector<VecX>&
     tmpx2_ = it.x[t] - xg_;
     if (obj) gx.noalias() = (t < K_ ? Q2_ : Qf2_) * tmpx2_;
     else gx.setZero();
-    if (ls) gx += it.zxu[t] - it.zxl[t];
-    else if (xb_) BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
+    if (ls) {
+      if (xb_) gx += it.zxu[t] - it.zxl[t];
+    } else if (xb_) BoxGradient(it.x[t], xlo_, xhi_, mu, gx);
     for (int j = 0; j < n_obs_; ++j) {
       const int o = (t - 1) * n_obs_ + j;
       const double ds = it.v(o) / it.sig(o) + (mode == KktMode::kNewton ? delta_w_ : 0.0);
@@ -333,8 +335,8 @@ template <int NX, int NU>
 bool RiccatiIpm<NX, NU>::StepFinite(const Iterate& s) const {
   double sum = s.sig.sum() + s.yd.sum() + s.v.sum();
   for (int t = 0; t < K_; ++t) {
-    sum += s.u[t].sum() + s.x[t + 1].sum() + s.lam[t].sum() + s.zul[t].sum() + s.zuu[t].sum() +
-           s.zxl[t + 1].sum() + s.zxu[t + 1].sum();
+    sum += s.u[t].sum() + s.x[t + 1].sum() + s.lam[t].sum() + s.zul[t].sum() + s.zuu[t].sum();
+    if (xb_) sum += s.zxl[t + 1].sum() + s.zxu[t + 1].sum();
   }
   if (terminal_) sum += s.nu.sum();
   return std::isfinite(sum);

@@ -130,7 +130,6 @@ class RiccatiKkt {
   MatXX Sinv_;
   int neg_ = 0;  // negative eigenvalues of the Quu_t
   MatXZ PAB_;
-  MatZZ Qzz_;
   MatXX M_, Cl_, S_;
   MatUX Qux_, BtG_;
   MatUU Quu_;
@@ -157,7 +156,7 @@ void RiccatiKkt<NX, NU>::Resize(int K, int nx, int nm) {
   schur_.compute(MatXX::Identity(nx, nx));
   Sinv_.setZero(nx, nx);
   HK.setZero(nx, nx), r_T.setZero(nx), nu_cur.setZero(nx), nu.setZero(nx);
-  PAB_.setZero(nx, nz), Qzz_.setZero(nz, nz), M_.setZero(nx, nx), Cl_.setZero(nx, nx);
+  PAB_.setZero(nx, nz), M_.setZero(nx, nx), Cl_.setZero(nx, nx);
   S_.setZero(nx, nx), Qux_.setZero(nm, nx), BtG_.setZero(nm, nx), Quu_.setZero(nm, nm);
   pe_.setZero(nx), rhs_.setZero(nx), qz_.setZero(nz), qu_.setZero(nm);
 }
@@ -228,7 +227,7 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
   }
   const bool soft = terminal && dyn_reg > 0;
   for (int t = K_ - 1; t >= 0; --t) {
-    // Q = H + [A B]' P [A B], one product over the stacked Jacobian.
+    // P [A B], one product over the stacked Jacobian.
     if (soft) {
       if (t + 1 == K_) {
         Pt_[K_].setIdentity(nx_, nx_);
@@ -244,14 +243,15 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
     } else {
       PAB_.noalias() = P_[t + 1] * AB[t];
     }
-    Qzz_ = H[t];
-    Qzz_.diagonal().array() += delta_w;
-    if (use_rx && delta_w > 0 && t > 0)
-      Qzz_.template topLeftCorner<NX, NX>(nx_, nx_) += delta_w * Rx[t];
-    Qzz_.noalias() += AB[t].transpose() * PAB_;
-    Quu_ = Qzz_.template bottomRightCorner<NU, NU>(nu_, nu_);
+    // The blocks of Q = H + delta_w I + [A B]' P [A B] one at a time: Quu first (a failed
+    // inertia test stops before the rest), Qxx only where P_t is needed.
+    const MatZZ& Ht = H[t];
+    Quu_ = Ht.template bottomRightCorner<NU, NU>(nu_, nu_);
+    Quu_.diagonal().array() += delta_w;
+    Quu_.noalias() += B(t).transpose() * PAB_.template rightCols<NU>(nu_);
     if (!Invert(Quu_, Quu_inv_[t], terminal && !soft) || neg_ > nx_) return false;
-    Qux_ = Qzz_.template bottomLeftCorner<NU, NX>(nu_, nx_);
+    Qux_ = Ht.template bottomLeftCorner<NU, NX>(nu_, nx_);
+    Qux_.noalias() += B(t).transpose() * PAB_.template leftCols<NX>(nx_);
     Kfb_[t].noalias() = -Quu_inv_[t] * Qux_;
     if (terminal && !soft) {
       BtG_.noalias() = B(t).transpose() * Gam_[t + 1];
@@ -263,7 +263,10 @@ bool RiccatiKkt<NX, NU>::Factorize(double delta_w) {
     }
     if (t == 0) break;
     auto& P = P_[t];
-    P = Qzz_.template topLeftCorner<NX, NX>(nx_, nx_);
+    P = Ht.template topLeftCorner<NX, NX>(nx_, nx_);
+    P.diagonal().array() += delta_w;
+    if (use_rx && delta_w > 0) P += delta_w * Rx[t];
+    P.noalias() += A(t).transpose() * PAB_.template leftCols<NX>(nx_);
     P.noalias() += Qux_.transpose() * Kfb_[t];
     P = 0.5 * (P + P.transpose()).eval();
   }

@@ -38,7 +38,7 @@ double RiccatiIpm<NX, NU>::DualFracToBound(const Iterate& it, const Iterate& s) 
     a = PositiveFracToBound(it.zul[t], s.zul[t], tau_, a);
     a = PositiveFracToBound(it.zuu[t], s.zuu[t], tau_, a);
   }
-  for (int t = 1; t <= K_; ++t) {
+  for (int t = 1; xb_ && t <= K_; ++t) {  // without state bounds the zx stay zero
     a = PositiveFracToBound(it.zxl[t], s.zxl[t], tau_, a);
     a = PositiveFracToBound(it.zxu[t], s.zxu[t], tau_, a);
   }
@@ -64,7 +64,7 @@ void RiccatiIpm<NX, NU>::SetTrialDual(const Iterate& it, const Iterate& s, doubl
     tr.zul[t] = it.zul[t] + ad * s.zul[t];
     tr.zuu[t] = it.zuu[t] + ad * s.zuu[t];
   }
-  for (int t = 1; t <= K_; ++t) {
+  for (int t = 1; xb_ && t <= K_; ++t) {
     tr.zxl[t] = it.zxl[t] + ad * s.zxl[t];
     tr.zxu[t] = it.zxu[t] + ad * s.zxu[t];
   }
