@@ -81,7 +81,7 @@ class RiccatiIpm final : public RiccatiIpmBase {
   enum class LsResult { kAccepted, kFailed };
   struct ErrorTerms {
     double dual = 0, primal = 0, compl_ = 0, compl0 = 0;  // max norms (compl at mu and 0)
-    double sum = 0, ysum = 0, zsum = 0;       // 1-norm of all residuals, of y, of z
+    double sum = 0, ysum = 0, zsum = 0;       // 1-norm of all residuals (with_sum), of y, of z
     int n = 0, ny = 0, nz = 0;
   };
 
@@ -99,7 +99,9 @@ class RiccatiIpm final : public RiccatiIpmBase {
   // riccati_ipm_eval.cpp: function values, derivatives, errors, Newton step.
   void EvalValues(const Iterate& it, Values& v);
   void EvalDerivatives(const Iterate& it);
-  void ComputeErrors(const Iterate& it, const Values& v, double mu, ErrorTerms& e);
+  /// with_sum: also the 1-norm of all residuals (ErrorTerms::sum, n), for PrimalDualError.
+  void ComputeErrors(const Iterate& it, const Values& v, double mu, ErrorTerms& e,
+                     bool with_sum = false);
   double BarrierError(double mu);
   double PrimalDualError(const Iterate& it, const Values& v, double mu);
   void AssembleHessian(const Iterate& it, KktMode mode);
@@ -107,7 +109,7 @@ class RiccatiIpm final : public RiccatiIpmBase {
                    const VecX& term, KktMode mode);
   bool FactorizeWithCorrection(KktMode mode);
   void RecoverStep(const Iterate& it, const Eigen::VectorXd& dres, Iterate& step,
-                   KktMode mode) const;
+                   KktMode mode);
   bool ComputeStep(const Iterate& it, Iterate& step, KktMode mode);
   bool StepFinite(const Iterate& step) const;
   void AcceptLeastSquaresMultipliers();

@@ -66,11 +66,17 @@ void RiccatiIpm<NX, NU>::EvalDerivatives(const Iterate& it) {
 // Residuals of the primal-dual equations at `it` (Jacobians of `it` in kkt_.AB).
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, double mu,
-                                       ErrorTerms& e) {
+                                       ErrorTerms& e, bool with_sum) {
   e = ErrorTerms{};
-  auto dual = [&](double r) { e.dual = std::max(e.dual, std::abs(r)), e.sum += std::abs(r), ++e.n; };
+  // The 1-norm (sum, n) is a serial chain over every residual: only when asked for.
+  double* const sum = with_sum ? &e.sum : nullptr;
+  auto dual = [&](double r) {
+    e.dual = std::max(e.dual, std::abs(r));
+    if (with_sum) e.sum += std::abs(r), ++e.n;
+  };
   auto primal = [&](double r) {
-    e.primal = std::max(e.primal, std::abs(r)), e.sum += std::abs(r), ++e.n;
+    e.primal = std::max(e.primal, std::abs(r));
+    if (with_sum) e.sum += std::abs(r), ++e.n;
   };
   for (int t = 0; t < K_; ++t) {
     tmpz_.noalias() = kkt_.AB[t].transpose() * it.lam[t];  // (A'lam, B'lam)
@@ -79,7 +85,7 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
     for (int i = 0; i < nu_; ++i) dual(tmpu_(i));
     if (t > 0) atl_[t] = Head<NX>(tmpz_, nx_);
     for (int i = 0; i < nx_; ++i) primal(v.c[t](i));
-    e.compl_ = std::max(e.compl_, BoxCompl(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], mu, e.sum,
+    e.compl_ = std::max(e.compl_, BoxCompl(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], mu, sum,
                                            e.zsum, e.nz, e.compl0));
     e.ysum += it.lam[t].template lpNorm<1>();
     e.ny += nx_;
@@ -98,20 +104,21 @@ void RiccatiIpm<NX, NU>::ComputeErrors(const Iterate& it, const Values& v, doubl
       dual(it.yd(o) + it.v(o));
       primal(v.dres(o));
       const double vs = it.v(o) * it.sig(o), r = std::abs(vs - mu);
-      e.compl_ = std::max(e.compl_, r), e.sum += r, e.compl0 = std::max(e.compl0, std::abs(vs));
+      e.compl_ = std::max(e.compl_, r), e.compl0 = std::max(e.compl0, std::abs(vs));
+      if (with_sum) e.sum += r;
       e.ysum += std::abs(it.yd(o)), e.zsum += it.v(o);
       ++e.ny, ++e.nz;
     }
     // A terminal equality fixes x_K (Ipopt: a parameter, not a variable): no dual row.
     if (!(t == K_ && terminal_))
       for (int i = 0; i < nx_; ++i) dual(tmpx_(i));
-    if (xb_) e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, e.sum,
+    if (xb_) e.compl_ = std::max(e.compl_, BoxCompl(it.x[t], xlo_, xhi_, it.zxl[t], it.zxu[t], mu, sum,
                                            e.zsum, e.nz, e.compl0));
   }
   if (terminal_) {
     for (int i = 0; i < nx_; ++i) primal(v.term(i));
   }
-  e.n += e.nz;
+  if (with_sum) e.n += e.nz;
 }
 
 // Ipopt's optimality error E_mu of the current iterate (scaled by s_d, s_c) from err_;
@@ -121,7 +128,7 @@ double RiccatiIpm<NX, NU>::BarrierError(double mu) {
   if (mu != 0 && mu != err_mu_) {  // only the complementarity depends on mu
     ErrorTerms e;
     auto box = [&](const auto& x, const auto& lo, const auto& hi, const auto& zl, const auto& zu) {
-      e.compl_ = std::max(e.compl_, BoxCompl(x, lo, hi, zl, zu, mu, e.sum, e.zsum, e.nz, e.compl0));
+      e.compl_ = std::max(e.compl_, BoxCompl(x, lo, hi, zl, zu, mu, nullptr, e.zsum, e.nz, e.compl0));
     };
     for (int t = 0; t < K_; ++t) box(cur_.u[t], ulo_, uhi_, cur_.zul[t], cur_.zuu[t]);
     for (int t = 1; xb_ && t <= K_; ++t) box(cur_.x[t], xlo_, xhi_, cur_.zxl[t], cur_.zxu[t]);
@@ -139,7 +146,7 @@ double RiccatiIpm<NX, NU>::BarrierError(double mu) {
 template <int NX, int NU>
 double RiccatiIpm<NX, NU>::PrimalDualError(const Iterate& it, const Values& v, double mu) {
   ErrorTerms e;
-  ComputeErrors(it, v, mu, e);
+  ComputeErrors(it, v, mu, e, true);
   return e.sum / std::max(1, e.n);
 }
 
@@ -268,14 +275,15 @@ bool RiccatiIpm<NX, NU>::FactorizeWithCorrection(KktMode mode) {
 
 template <int NX, int NU>
 void RiccatiIpm<NX, NU>::RecoverStep(const Iterate& it, const Eigen::VectorXd& dres,
-                                     Iterate& s, KktMode mode) const {
+                                     Iterate& s, KktMode mode) {
   const bool least_squares = mode == KktMode::kLeastSquares;
   const double mu = mu_;
-  s.x[0].setZero(nx_);
+  // The Riccati solution becomes the step by exchanging the buffers (no copy pass; the
+  // next Solve() overwrites every entry, dx[0] = 0 included).
+  s.u.swap(kkt_.du);
+  s.x.swap(kkt_.dx);
+  s.lam.swap(kkt_.lam);
   for (int t = 0; t < K_; ++t) {
-    s.u[t] = kkt_.du[t];
-    s.x[t + 1] = kkt_.dx[t + 1];
-    s.lam[t] = kkt_.lam[t];
     if (!least_squares) s.lam[t] -= it.lam[t];
     if (!least_squares) BoxDual(it.u[t], ulo_, uhi_, it.zul[t], it.zuu[t], s.u[t], mu, s.zul[t], s.zuu[t]);
   }

@@ -47,15 +47,16 @@ void BoxSigma(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, H&
   }
 }
 
-/// max |z * slack - mu| over present bounds; accumulates sum |z * slack - mu|, sum z, the
-/// number of bounds and max |z * slack| (the error at mu = 0).
+/// max |z * slack - mu| over present bounds; accumulates sum |z * slack - mu| (when `sum` is
+/// not null), sum z, the number of bounds and max |z * slack| (the error at mu = 0).
 template <class V>
 double BoxCompl(const V& x, const V& lo, const V& hi, const V& zl, const V& zu, double mu,
-                double& sum, double& zsum, int& nz, double& max0) {
+                double* sum, double& zsum, int& nz, double& max0) {
   double e = 0;
   auto add = [&](double z, double s) {
     const double zs = z * s, r = std::abs(zs - mu);
-    e = std::max(e, r), sum += r, zsum += z, ++nz, max0 = std::max(max0, std::abs(zs));
+    e = std::max(e, r), zsum += z, ++nz, max0 = std::max(max0, std::abs(zs));
+    if (sum) *sum += r;
   };
   for (int i = 0; i < x.size(); ++i) {
     if (std::isfinite(lo(i))) add(zl(i), x(i) - lo(i));
