@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
               "riccati", "iter", "warm", "iter", "ipopt", "iter", "warm", "iter", "J riccati",
               "J ipopt", "gains");
   for (int K : horizons) {
-    const int rr = std::max(5, (quick ? 200 : 2000) / K);
+    const int rr = std::max(quick ? 5 : 15, (quick ? 200 : 2000) / K);
     const int ri = std::max(3, (quick ? 20 : 100) / K);
     const Row a = Measure(*riccati, K, rr);
     const Row b = Measure(*ipopt, K, ri);
