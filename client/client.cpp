@@ -84,12 +84,14 @@ struct Client::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable changed;
-  std::map<std::string, dds::PlanMessage> replies;  // first reply per request id
+  // Received plans are shared between these (a K=1000 plan is ~100 kB in 1000 matrices).
+  using Shared = std::shared_ptr<const dds::PlanMessage>;
+  std::map<std::string, Shared> replies;  // first reply per request id
   std::map<std::string, int> reply_counts;
   std::deque<std::string> reply_order;  // request ids as they first got a reply, oldest first
-  std::map<std::string, dds::PlanMessage> revisions;  // newest revision per plan id
+  std::map<std::string, Shared> revisions;  // newest revision per plan id
   std::deque<std::string> revision_order;  // plan ids as they first arrived, oldest first
-  std::optional<dds::PlanMessage> latest;
+  Shared latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
   std::map<std::string, std::string> targets;  // request id -> server it was last sent to
@@ -170,21 +172,22 @@ struct Client::Impl {
     return directory ? directory->membership().Owner(id, sticky, Clock::now()) : std::string();
   }
 
-  void OnPlan(dds::PlanMessage m) {
+  void OnPlan(dds::PlanMessage message) {
+    auto m = std::make_shared<const dds::PlanMessage>(std::move(message));
     {
       std::lock_guard lock(mutex);
-      if (m.plan.revision == 0) {
-        if (++reply_counts[m.request_id] == 1) reply_order.push_back(m.request_id);
-        replies.try_emplace(m.request_id, m);
+      if (m->plan.revision == 0) {
+        if (++reply_counts[m->request_id] == 1) reply_order.push_back(m->request_id);
+        replies.try_emplace(m->request_id, m);
         while (reply_order.size() > kMaxReplies) {  // the oldest answered or abandoned ids
           replies.erase(reply_order.front());
           reply_counts.erase(reply_order.front());
           reply_order.pop_front();
         }
       }
-      auto [it, inserted] = revisions.try_emplace(m.plan.plan_id);
-      if (inserted) revision_order.push_back(m.plan.plan_id);
-      if (inserted || m.plan.revision > it->second.plan.revision) it->second = m;
+      auto [it, inserted] = revisions.try_emplace(m->plan.plan_id);
+      if (inserted) revision_order.push_back(m->plan.plan_id);
+      if (inserted || m->plan.revision > it->second->plan.revision) it->second = m;
       while (revision_order.size() > kMaxReplies) {
         revisions.erase(revision_order.front());
         revision_order.pop_front();
@@ -277,7 +280,7 @@ std::optional<dds::PlanMessage> Client::WaitReply(const std::string& request_id,
   if (!impl_->changed.wait_until(lock, deadline, [&] { return impl_->replies.count(request_id) > 0; })) {
     return std::nullopt;
   }
-  return impl_->replies.at(request_id);
+  return *impl_->replies.at(request_id);
 }
 
 int Client::ReplyCount(const std::string& request_id) const {
@@ -315,7 +318,7 @@ dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOption
     const auto until = options.retries <= 0 ? deadline : std::min(deadline, Clock::now() + interval);
     if (auto reply = WaitReplyOrTakeover(request, id, until)) {
       impl_->Forget(id);  // answered: the caller has it (a late duplicate is dropped in time)
-      return *reply;
+      return std::move(*reply);
     }
     if (Clock::now() >= deadline) break;
     interval = std::max(std::chrono::milliseconds(10), std::min({share, interval * 2, kMaxResend}));
@@ -335,10 +338,10 @@ std::optional<dds::PlanMessage> Client::WaitRevision(const std::string& plan_id,
   std::unique_lock lock(impl_->mutex);
   auto newer = [&] {
     auto it = impl_->revisions.find(plan_id);
-    return it != impl_->revisions.end() && it->second.plan.revision > revision;
+    return it != impl_->revisions.end() && it->second->plan.revision > revision;
   };
   if (!impl_->changed.wait_until(lock, deadline, newer)) return std::nullopt;
-  return impl_->revisions.at(plan_id);
+  return *impl_->revisions.at(plan_id);
 }
 
 std::optional<dds::PlanMessage> Client::WaitReplan(const std::string& plan_id, int revision,
@@ -347,8 +350,8 @@ std::optional<dds::PlanMessage> Client::WaitReplan(const std::string& plan_id, i
   std::optional<dds::PlanMessage> found;
   impl_->changed.wait_until(lock, deadline, [&] {
     auto it = impl_->revisions.find(plan_id);
-    if (it != impl_->revisions.end() && it->second.plan.revision > revision) {
-      found = it->second;
+    if (it != impl_->revisions.end() && it->second->plan.revision > revision) {
+      found = *it->second;
       return true;
     }
     for (const auto& e : impl_->new_events) {
@@ -371,13 +374,15 @@ bool Client::WaitReplyCount(const std::string& request_id, int n, Clock::time_po
 
 std::optional<dds::PlanMessage> Client::WaitLatestPlan(Clock::time_point deadline) {
   std::unique_lock lock(impl_->mutex);
-  impl_->changed.wait_until(lock, deadline, [&] { return impl_->latest.has_value(); });
-  return impl_->latest;
+  impl_->changed.wait_until(lock, deadline, [&] { return impl_->latest != nullptr; });
+  if (!impl_->latest) return std::nullopt;
+  return *impl_->latest;
 }
 
 std::optional<dds::PlanMessage> Client::LatestPlan() const {
   std::lock_guard lock(impl_->mutex);
-  return impl_->latest;
+  if (!impl_->latest) return std::nullopt;
+  return *impl_->latest;
 }
 
 void Client::Report(dds::TrackingReport report) {

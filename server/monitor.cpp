@@ -230,6 +230,8 @@ struct ReplanMonitor::Impl {
       plan_writer.Write(dds::PlanSample(*next).get());
       if (published) published(*next);
       ++owner.replans_;
+      spdlog::info("replanned {}: rev {} from step {} published", event.client_id, next->plan.revision,
+                   next->plan.start_step);
       event.kind = dds::ReplanEventKind::kPublished;
       event.status = Status::kOk;
     } else {

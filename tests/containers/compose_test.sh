@@ -150,7 +150,7 @@ fi
 # server's debug log says so.
 server_log_has() { "$DOCKER" logs "$server_cid" 2>&1 | grep -Fq "$1"; }
 t0=$SECONDS
-until server_log_has "reply client1/" && server_log_has "reply client2/" && server_log_has "replan client1"; do
+until server_log_has "reply client1/" && server_log_has "reply client2/" && server_log_has "replanned client1"; do
   [ $((SECONDS - t0)) -lt 120 ] || fail "within 120 s the server's log shows no plan for both clients and no replan"
   sleep 0.5
 done

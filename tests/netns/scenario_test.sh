@@ -77,7 +77,7 @@ done
 # Both clients follow a plan and client1 has had its replan once the server's log says so.
 t0=$SECONDS
 until grep -Fq "reply client1/" "$work/server1.log" && grep -Fq "reply client2/" "$work/server1.log" &&
-      grep -Fq "replan client1" "$work/server1.log"; do
+      grep -Fq "replanned client1" "$work/server1.log"; do
   [ $((SECONDS - t0)) -lt 60 ] || fail "within 60 s the server's log shows no plan for both clients and no replan"
   sleep 0.2
 done
