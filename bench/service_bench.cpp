@@ -222,6 +222,15 @@ int main(int argc, char** argv) {
       const auto rtt = raw.Measure(Car(K), l.last, n);
       Row(("K=" + std::to_string(K)).c_str(), l.e2e, l.solve, l.overhead, rtt, target);
     }
+    {  // issue 5: one start of the fast backend, end to end
+      Request one = Car(20);
+      one.solver = "riccati";
+      one.initial_guess = "interpolate";
+      one.starts = 1;
+      const Latency l = MeasurePlans(c, one, n20);
+      Row("K=20 riccati, 1 start", l.e2e, l.solve, l.overhead, raw.Measure(one, l.last, n20),
+          "e2e <= 0.3, p99 <= 0.6 ms");
+    }
     const Reaction re = MeasureReplans(c, replans);
     std::vector<double> over(re.reaction.size());
     for (size_t i = 0; i < over.size(); ++i) over[i] = re.reaction[i] - re.solve[i];

@@ -351,7 +351,7 @@ TEST(Hostile, NonOkPlanWithTrajectoryReachesTheClientLibrary) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Hostile, Malformed, ::testing::ValuesIn(Cases()),
-                         [](const auto& info) { return info.param.name; });
+                         [](const auto& test) { return test.param.name; });
 
 TEST(Hostile, ValidEdgeValuesAreServed) {
   // Legal extremes must not be refused: -inf / +inf state bounds mean "no bound".

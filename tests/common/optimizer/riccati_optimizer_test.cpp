@@ -360,7 +360,7 @@ TEST_P(BackendsAgree, SameCostAndTrajectoryFromTheSameGuess) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BackendsAgree, ::testing::ValuesIn(CrossCases()),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& test) { return std::string(test.param.name); });
 
 }  // namespace
 }  // namespace tlqr
