@@ -4,7 +4,7 @@ set(_svc ${CMAKE_CURRENT_LIST_DIR})
 tlqr_add_gtest(dds_test
   LOCK dds_domain_171  # the DDS cases of endpoint_test.cpp share one domain
   SOURCES ${_svc}/common/dds/mapping_test.cpp ${_svc}/common/dds/endpoint_test.cpp
-          ${_svc}/common/dds/membership_test.cpp
+          ${_svc}/common/dds/membership_test.cpp ${_svc}/common/dds/reply_fence_test.cpp
   LIBS tlqr_dds)
 tlqr_add_gtest(server_test
   SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp

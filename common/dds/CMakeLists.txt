@@ -8,6 +8,7 @@ add_library(tlqr_dds STATIC
   waitset.cpp
   mapping.cpp
   membership.cpp
+  reply_fence.cpp
   server_directory.cpp
 )
 target_include_directories(tlqr_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

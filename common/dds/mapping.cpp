@@ -108,6 +108,7 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   SetOpt(s.has_noise_eps, s.noise_eps, r.noise_eps);
   SetOpt(s.has_max_iterations, s.max_iterations, r.max_iterations);
   s.target_server = const_cast<char*>("");
+  s.target_epoch = 0;
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -235,11 +236,13 @@ Status FromIdl(tlqr_idl_PlanStatus status) {
 RequestSample::RequestSample(const RequestMessage& m) {
   FillRequest(sample_, m.client_id, m.request_id, m.request, storage_);
   sample_.target_server = Str(m.target_server);
+  sample_.target_epoch = m.target_epoch;
 }
 
 RequestMessage ToRequestMessage(const tlqr_idl_PlanRequest& s) {
   RequestMessage m{Text(s.client_id), Text(s.request_id), ToRequest(s)};
   m.target_server = Text(s.target_server);
+  m.target_epoch = s.target_epoch;
   return m;
 }
 
@@ -279,6 +282,8 @@ PlanSample::PlanSample(const PlanMessage& m) {
   s.server_id = Str(m.server_id);
   s.solves_total = m.solves_total;
   s.requester = Str(m.requester);
+  s.target_epoch = m.target_epoch;
+  s.publisher = Str(m.publisher);
   FillRequest(s.request, m.client_id, m.request_id, m.request, storage_);
   s.request.has_warm_start = false;
 }
@@ -291,6 +296,8 @@ PlanMessage ToPlanMessage(const tlqr_idl_Plan& s) {
   m.server_id = Text(s.server_id);
   m.solves_total = s.solves_total;
   m.requester = Text(s.requester);
+  m.target_epoch = s.target_epoch;
+  m.publisher = Text(s.publisher);
   m.request = ToRequest(s.request);
   Plan& p = m.plan;
   p.plan_id = Text(s.plan_id);
@@ -403,6 +410,7 @@ ServerStatusSample::ServerStatusSample(const ServerStatus& st) {
   sample_.load = st.load;
   sample_.clients = st.clients;
   sample_.ignored_total = st.ignored_total;
+  sample_.fenced_total = st.fenced_total;
   sample_.host = Str(st.host);
 }
 
@@ -426,6 +434,7 @@ ServerStatus ToServerStatus(const tlqr_idl_ServerStatus& s) {
   st.load = s.load;
   st.clients = s.clients;
   st.ignored_total = s.ignored_total;
+  st.fenced_total = s.fenced_total;
   st.host = Text(s.host);
   return st;
 }

@@ -23,6 +23,8 @@ struct RequestMessage {
   /// The server this request is addressed to (scale-out routing, issue 8); empty = the
   /// owner of the client by the receiving servers' own view.
   std::string target_server = {};
+  /// Fencing (issue 8, reply_fence.hpp): 0 for the first target, +1 per re-addressing.
+  int target_epoch = 0;
 };
 
 /// A plan as sent: the reply to (client_id, request_id), or a later revision of it.
@@ -36,6 +38,10 @@ struct PlanMessage {
   Request request;               ///< what was planned (warm_start dropped)
   /// The participant (GUID, hex) that sent the request: only its tracking reports count.
   std::string requester = {};
+  /// Fencing (issue 8, reply_fence.hpp): the target epoch of the request this plan answers.
+  int target_epoch = 0;
+  /// The server whose writer published this sample (empty: an older server).
+  std::string publisher = {};
 };
 
 /// One executed step, client -> monitor.
@@ -88,6 +94,7 @@ struct ServerStatus {
   int clients = 0;               ///< clients whose latest plan this server holds
   std::uint64_t ignored_total = 0;  ///< requests left to another server (routing)
   std::string host;
+  std::uint64_t fenced_total = 0;  ///< stale plans ignored, solved replies dropped (fencing)
 };
 
 }  // namespace tlqr::dds
