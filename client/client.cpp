@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "dds/mapping.hpp"
+#include "dds/reply_fence.hpp"
 #include "dds/server_directory.hpp"
 #include "dds/topics.hpp"
 
@@ -94,7 +95,10 @@ struct Client::Impl {
   Shared latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
-  std::map<std::string, std::string> targets;  // request id -> server it was last sent to
+  // Per request id: the server it was last sent to and its target epoch; also the epochs
+  // learnt from plans (fencing, dds/reply_fence.hpp).
+  dds::ReplyFence fence{kMaxReplies};
+  std::uint64_t stale = 0;
   std::thread thread;
 
   Impl(const dds::Participant& p, ClientOptions o)
@@ -174,8 +178,29 @@ struct Client::Impl {
 
   void OnPlan(dds::PlanMessage message) {
     auto m = std::make_shared<const dds::PlanMessage>(std::move(message));
+    std::optional<int> stale_against;  // set when m is fenced off: the request's epoch now
     {
       std::lock_guard lock(mutex);
+      // Fencing: an answer to a request at a lower target epoch than its latest (a server
+      // this client has left since) is not a reply, not a revision, not the latest plan.
+      // Plans of older servers (no publisher) are not fenced.
+      if (!m->publisher.empty() && !fence.Admit(m->request_id, m->target_epoch)) {
+        ++stale;
+        stale_against = fence.Latest(m->request_id)->epoch;
+      } else {
+        Accept(m);
+      }
+    }
+    if (!stale_against) {
+      changed.notify_all();
+    } else if (options.on_stale) {
+      options.on_stale(*m, *stale_against);
+    }
+  }
+
+  /// A plan past the fence (mutex held).
+  void Accept(const Shared& m) {
+    {
       if (m->plan.revision == 0) {
         if (++reply_counts[m->request_id] == 1) reply_order.push_back(m->request_id);
         replies.try_emplace(m->request_id, m);
@@ -192,9 +217,10 @@ struct Client::Impl {
         revisions.erase(revision_order.front());
         revision_order.pop_front();
       }
-      latest = std::move(m);
+      // An older revision of the plan followed (a late copy from another writer) does not
+      // replace the latest.
+      if (!latest || dds::Supersedes(*m, *latest)) latest = m;
     }
-    changed.notify_all();
   }
 };
 
@@ -224,20 +250,25 @@ bool Client::WaitForServer(std::chrono::milliseconds timeout) {
 std::string Client::Send(const Request& request, const std::string& request_id) {
   dds::RequestMessage m{impl_->id, request_id.empty() ? NewId("r-") : request_id, request, ""};
   std::string previous;
+  int epoch = 0;
   {
     std::lock_guard lock(impl_->mutex);
-    auto it = impl_->targets.find(m.request_id);
-    if (it != impl_->targets.end()) previous = it->second;
+    if (auto a = impl_->fence.Latest(m.request_id)) {
+      previous = a->target;
+      epoch = a->epoch;
+    }
   }
   // A resend stays with the server it went to while that one lives (sending it to a second
   // live server could get two different plans); else it goes to the owner now.
   const bool keep = !previous.empty() && impl_->directory &&
                     impl_->directory->membership().IsLive(previous, Clock::now());
   m.target_server = keep ? previous : impl_->Owner();
+  // Another server than before: a new target epoch; its answer is the one that counts.
+  if (!previous.empty() && !m.target_server.empty() && m.target_server != previous) ++epoch;
+  m.target_epoch = epoch;
   {
     std::lock_guard lock(impl_->mutex);
-    impl_->targets[m.request_id] = m.target_server;
-    if (impl_->targets.size() > kMaxReplies) impl_->targets.erase(impl_->targets.begin());
+    impl_->fence.NoteRequest(m.request_id, m.target_epoch, m.target_server);
   }
   impl_->requests.Write(dds::RequestSample(m).get());
   return m.request_id;
@@ -260,7 +291,7 @@ std::optional<dds::PlanMessage> Client::WaitReplyOrTakeover(const Request& reque
     std::string target;
     {
       std::lock_guard lock(impl_->mutex);
-      target = impl_->targets[request_id];
+      if (auto a = impl_->fence.Latest(request_id)) target = a->target;
     }
     // The server this request went to left the set (died, cut off, draining): send it again,
     // same id, to the new owner, which republishes the reply if one exists.
@@ -377,6 +408,17 @@ std::optional<dds::PlanMessage> Client::WaitLatestPlan(Clock::time_point deadlin
   impl_->changed.wait_until(lock, deadline, [&] { return impl_->latest != nullptr; });
   if (!impl_->latest) return std::nullopt;
   return *impl_->latest;
+}
+
+std::uint64_t Client::StaleCount() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->stale;
+}
+
+int Client::TargetEpoch(const std::string& request_id) const {
+  std::lock_guard lock(impl_->mutex);
+  const auto a = impl_->fence.Latest(request_id);
+  return a ? a->epoch : -1;
 }
 
 std::optional<dds::PlanMessage> Client::LatestPlan() const {

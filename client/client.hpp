@@ -8,6 +8,8 @@
 /// and wakes whoever waits. Thread-safe.
 
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +28,10 @@ struct ClientOptions {
   /// How long the first request waits for a server to be discovered (then its plan has
   /// status timeout and a message starting with kNoServer).
   std::chrono::milliseconds discovery_timeout{5000};
+  /// Called (on the receive thread, no lock held) for every plan discarded as stale: an
+  /// answer at target epoch `stale.target_epoch` to a request this client has since
+  /// addressed to another server (epoch `current`). E.g. the CLI prints a line.
+  std::function<void(const dds::PlanMessage& stale, int current)> on_stale = {};
 };
 
 /// How the message of a request that found no server begins.
@@ -58,6 +64,10 @@ class Client {
   /// the same timeout, until a server's status says which servers are live).
   bool WaitForServer(std::chrono::milliseconds timeout);
   /// Writes the request once, addressed to Owner(); returns its id (`request_id` or a new one).
+  /// Fencing (issue 8, dds/reply_fence.hpp): a resend goes to the server the request went
+  /// to while that one lives; sending it to another server raises its target epoch, and
+  /// from then on plans answering it at a lower epoch (the old server's) are discarded:
+  /// they never count as a reply, a revision or the latest plan (StaleCount()).
   std::string Send(const Request& request, const std::string& request_id = {});
   /// WaitReply(), but when the server the request went to leaves the live set meanwhile,
   /// the request is sent again (same id) to the new owner at once.
@@ -85,7 +95,12 @@ class Client {
   /// replan this report (skipped or failed event: nullopt, early).
   std::optional<dds::PlanMessage> WaitReplan(const std::string& plan_id, int revision, int step,
                                              Clock::time_point deadline);
-  /// The latest plan this client received (e.g. a late joiner's last plan), if any.
+  /// Plans discarded so far as stale answers (see Send()).
+  std::uint64_t StaleCount() const;
+  /// The target epoch of `request_id` (0 until it is re-addressed; -1 if unknown).
+  int TargetEpoch(const std::string& request_id) const;
+  /// The latest plan this client received (e.g. a late joiner's last plan), if any. Of two
+  /// copies of one revision, the one dds::Supersedes picks.
   std::optional<dds::PlanMessage> LatestPlan() const;
   /// LatestPlan(), waiting until `deadline` for one to arrive.
   std::optional<dds::PlanMessage> WaitLatestPlan(Clock::time_point deadline);

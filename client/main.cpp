@@ -131,7 +131,13 @@ int main(int argc, char** argv) {
       return client::ExitCode(result.status);
     }
     dds::Participant participant(domain);
-    client::Client c(participant, {client_id, std::chrono::milliseconds(discovery_timeout_ms)});
+    // Fencing (issue 8): say so when a stale answer (of a server the request left) arrives.
+    auto on_stale = [](const dds::PlanMessage& p, int current) {
+      std::fprintf(stderr, "tlqr_client: discarded stale plan %s rev %d for request %s from %s "
+                   "(target epoch %d < %d)\n", p.plan.plan_id.c_str(), p.plan.revision,
+                   p.request_id.c_str(), p.publisher.c_str(), p.target_epoch, current);
+    };
+    client::Client c(participant, {client_id, std::chrono::milliseconds(discovery_timeout_ms), on_stale});
     auto say_if_no_server = [](const Plan& p) {
       if (p.message.rfind(client::kNoServer, 0) == 0) std::fprintf(stderr, "tlqr_client: %s\n", p.message.c_str());
     };

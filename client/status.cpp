@@ -41,6 +41,7 @@ std::string ServersJson(const ServerList& servers, int indent) {
                     {"solves_per_s", s.solves_per_s}, {"solves_total", s.solves_total},
                     {"requests_total", s.requests_total}, {"replies_total", s.replies_total},
                     {"busy_total", s.busy_total}, {"ignored_total", s.ignored_total},
+                    {"fenced_total", s.fenced_total},
                     {"replans_total", s.replans_total}, {"clients", s.clients},
                     {"lease_ms", s.lease_ms}});
   }

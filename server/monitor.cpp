@@ -5,6 +5,7 @@
 #include <deque>
 
 #include "dds/mapping.hpp"
+#include "dds/reply_fence.hpp"
 #include "dds/topics.hpp"
 #include "eval/replan_rule.hpp"
 
@@ -64,6 +65,7 @@ struct ReplanMonitor::Impl {
     std::deque<std::pair<std::string, int>> seen;  ///< recent (plan id, revision), newest last
     Clock::time_point active = Clock::now();
     bool written = false;  // this monitor's writer holds the client's instance
+    dds::ReplyFence fence{kSeenPlans};  // target epochs of the client's recent requests
   };
   static constexpr size_t kSeenPlans = 16;
   std::mutex mutex;
@@ -111,6 +113,22 @@ struct ReplanMonitor::Impl {
     auto [it, inserted] = tracks.try_emplace(m.client_id);
     Track& t = it->second;
     t.active = Clock::now();
+    // Fencing: a stale answer (its request went to another server since) is never followed.
+    if (!t.fence.Admit(m.request_id, m.target_epoch)) {
+      ++owner.fenced_;
+      spdlog::info("monitor: stale plan {} rev {} of {} ignored (target epoch {})", m.plan.plan_id,
+                   m.plan.revision, m.client_id, m.target_epoch);
+      return;
+    }
+    if (!inserted && t.current.plan.plan_id == m.plan.plan_id) {
+      // The plan followed: a newer revision, or the copy of this revision that every monitor
+      // picks (a republished reply at a higher epoch; of two monitors' revisions, one).
+      if (!dds::Supersedes(m, t.current)) return;
+      if (m.plan.revision == t.current.plan.revision) {
+        t.current = m;
+        return;
+      }
+    }
     // A plan arrives twice when the server hands it over directly (Follow) and then over the
     // topic: the second copy, or an older plan arriving late, must not replace a newer one.
     for (const auto& [id, revision] : t.seen) {
@@ -210,6 +228,11 @@ struct ReplanMonitor::Impl {
       const Plan& cur = t.current.plan;
       if (cur.plan_id != event.plan_id || cur.revision != event.from_revision) {
         plan = Plan::Failure(Status::kInternalError, "replan superseded by a newer plan");
+      } else if (plan.ok() && owns && !owns(t.current)) {
+        // Ownership moved while this replan was solved (lease boundary): the new owner
+        // handles the client's reports now; publishing would give a second revision.
+        ++owner.fenced_;
+        plan = Plan::Failure(Status::kInternalError, "replan dropped: another server owns the client now");
       } else if (plan.ok()) {
         plan.plan_id = cur.plan_id;
         plan.revision = cur.revision + 1;
@@ -219,7 +242,7 @@ struct ReplanMonitor::Impl {
         request.warm_start.reset();
         next = dds::PlanMessage{t.current.client_id, t.current.request_id, std::move(plan),
                                 t.current.replan_threshold, server_id, solves(), std::move(request),
-                                t.current.requester};
+                                t.current.requester, t.current.target_epoch, server_id};
         t.current = *next;
         t.seen.emplace_back(next->plan.plan_id, next->plan.revision);
         if (t.seen.size() > kSeenPlans) t.seen.pop_front();

@@ -17,6 +17,13 @@
 /// its latest revision while it lives, else the rendezvous winner) handles its reports, so a
 /// dead server's clients are replanned by the server that takes them over, from the plan
 /// it already holds.
+///
+/// Fencing (issue 8, dds/reply_fence.hpp): a plan answering a request at a lower target
+/// epoch than the highest one seen for it (a stale answer of a server the client left) is
+/// never followed; a follower of such a plan switches to the new target's answer when it
+/// arrives. At the same revision the copy dds::Supersedes picks is followed (every monitor
+/// picks the same one), and a replan is published only if this server still owns the
+/// client when the solve ends.
 
 #include <atomic>
 #include <chrono>
@@ -69,6 +76,8 @@ class ReplanMonitor {
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.
   std::uint64_t foreign_reports() const { return foreign_reports_.load(); }
+  /// Stale plans ignored (fencing) and replans dropped because ownership moved meanwhile.
+  std::uint64_t fenced() const { return fenced_.load(); }
   /// Forgets clients with no plan and no report for `idle` (issue 3 ii); the monitor's plan
   /// writer unregisters their instances. Safe from any thread.
   void Sweep(std::chrono::milliseconds idle);
@@ -78,6 +87,7 @@ class ReplanMonitor {
  private:
   std::atomic<std::uint64_t> replans_{0};  // before impl_: its threads count here
   std::atomic<std::uint64_t> foreign_reports_{0};
+  std::atomic<std::uint64_t> fenced_{0};
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

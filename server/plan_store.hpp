@@ -7,7 +7,12 @@
 ///  - the replies (revision 0, not busy / internal_error) to the client's last few requests,
 ///    so that a retry that
 ///    reaches a new owner is answered by republishing the reply that exists, not solved anew;
-///  - when the client was last active, so that idle clients are forgotten.
+///  - when the client was last active, so that idle clients are forgotten;
+///  - fencing (dds/reply_fence.hpp): the highest target epoch known per request (from every
+///    request sample, whoever it is addressed to, and from the plans): a plan answering a
+///    request at a lower epoch is a stale answer of a server the client has left; it is
+///    ignored, so it never becomes the client's latest plan, never drives ownership and is
+///    never republished. The reply kept for a request is the one at its highest epoch.
 /// Bounded: `max_replies` replies per client, and clients idle longer than the idle time are
 /// dropped by Sweep(). Thread-safe.
 
@@ -22,6 +27,7 @@
 #include <vector>
 
 #include "dds/messages.hpp"
+#include "dds/reply_fence.hpp"
 
 namespace tlqr::server {
 
@@ -30,13 +36,23 @@ class PlanStore {
   using Clock = std::chrono::steady_clock;
   explicit PlanStore(std::size_t max_replies = 4) : max_replies_(max_replies) {}
 
-  /// A plan sample seen on the topic (any server's) at `now`.
-  void Add(dds::PlanMessage plan, Clock::time_point now);
+  /// A plan sample seen on the topic (any server's) at `now`; false when it was fenced off
+  /// (a stale answer: its request is known at a higher target epoch).
+  bool Add(dds::PlanMessage plan, Clock::time_point now);
   /// The same for a plan this server holds already (its own replies: no copy).
-  void Add(std::shared_ptr<const dds::PlanMessage> plan, Clock::time_point now);
+  bool Add(std::shared_ptr<const dds::PlanMessage> plan, Clock::time_point now);
   /// A request from `client_id` seen at `now` (keeps the client active).
   void Touch(const std::string& client_id, Clock::time_point now);
-  /// The reply to (client, request) if one was published, by any server.
+  /// A request sample seen at `now` (any target): records its target epoch and target, and
+  /// keeps the client active. True when it moved the request to a new epoch.
+  bool NoteRequest(const dds::RequestMessage& request, Clock::time_point now);
+  /// The latest known address (target epoch, target) of (client, request), if known.
+  std::optional<dds::ReplyFence::Address> Address(const std::string& client_id,
+                                                  const std::string& request_id) const;
+  /// Plan samples fenced off so far.
+  std::uint64_t fenced() const;
+  /// The reply to (client, request) if one was published, by any server (at the request's
+  /// highest target epoch known).
   std::shared_ptr<const dds::PlanMessage> Reply(const std::string& client_id,
                                                 const std::string& request_id) const;
   /// The client's latest plan revision (any request), if any.
@@ -55,8 +71,10 @@ class PlanStore {
     std::shared_ptr<const dds::PlanMessage> latest;
     std::deque<std::shared_ptr<const dds::PlanMessage>> replies;  ///< newest last
     Clock::time_point active;
+    dds::ReplyFence fence;
   };
   std::size_t max_replies_;
+  std::uint64_t fenced_ = 0;
   mutable std::mutex mutex_;
   std::map<std::string, Client> clients_;
 };

@@ -74,11 +74,16 @@ struct Server::Impl {
   std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
   std::uint64_t last_solves = 0;
   Clock::time_point last_status_time = Clock::now();
+  // This process's own loop stalled longer than a lease (frozen, SIGSTOP, swapped out): its
+  // view of the live set is stale (every peer looks gone) until fresh statuses are read, so
+  // no takeover before this time.
+  Clock::time_point last_pass = Clock::now();
+  Clock::time_point adopt_after{};
   double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
   std::atomic<bool> draining{false};
   std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
-      ignored_total{0};
+      ignored_total{0}, dropped_total{0};
 
   explicit Impl(ServerConfig c)
       : config(std::move(c)),
@@ -153,13 +158,34 @@ struct Server::Impl {
     plans.Write(dds::PlanSample(*m).get());
     ++replies_total;
     store.Add(m, now);
-    spdlog::debug("{} {}/{}: {} ({})", what, m->client_id, m->request_id, ToString(m->plan.status),
-                  m->plan.plan_id);
+    spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
+                  ToString(m->plan.status), m->plan.plan_id, m->target_epoch);
+  }
+
+  /// A copy of a plan that exists (a retry's cached reply, another server's reply, an
+  /// orphan) republished by this server: it names this server as publisher and, for a
+  /// reply, the target epoch of the request it now answers.
+  std::shared_ptr<const dds::PlanMessage> Restamp(const dds::PlanMessage& existing, int epoch) const {
+    auto copy = std::make_shared<dds::PlanMessage>(existing);
+    copy->target_epoch = std::max(existing.target_epoch, epoch);
+    copy->publisher = config.server_id;
+    return copy;
+  }
+
+  /// Fencing (issue 8): the target epoch a solved reply to `m` is published at, or nullopt
+  /// when the client has re-addressed the request to another server meanwhile (every
+  /// server reads every request sample), so this server's answer would be a stale one.
+  std::optional<int> StillMine(const dds::RequestMessage& m) const {
+    const auto a = store.Address(m.client_id, m.request_id);
+    if (!a || a->epoch <= m.target_epoch) return m.target_epoch;
+    if (a->target == config.server_id) return a->epoch;  // moved away and back to us
+    return std::nullopt;  // another server's, or an epoch known only from its answer
   }
 
   /// `echo`: the reply carries the request (for replanning: only requests that passed
   /// validation and were solved, so a reply's size stays bounded whatever a request holds).
-  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep, bool echo = false) {
+  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep, bool echo = false,
+             int epoch = -1) {
     if (plan.status == Status::kBusy) ++busy_total;
     plan.plan_id = NewPlanId();
     plan.revision = 0;
@@ -176,6 +202,8 @@ struct Server::Impl {
       reply->request.warm_start.reset();
     }
     reply->requester = m.sender;
+    reply->target_epoch = epoch >= 0 ? epoch : m.target_epoch;
+    reply->publisher = config.server_id;
     if (keep != Keep::kBypass &&
         !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
@@ -209,10 +237,16 @@ struct Server::Impl {
     switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached)) {
       case RequestCache::Lookup::kPending:
         return;  // the reply to the first copy answers this retry too
-      case RequestCache::Lookup::kAnswered:
-        spdlog::debug("retry {}/{}: same reply again", m->client_id, m->request_id);
-        Publish(cached);
+      case RequestCache::Lookup::kAnswered: {
+        // If the request was answered at a higher epoch meanwhile (it went to another
+        // server, which answered, and now comes back), that answer is the one that counts.
+        auto existing = store.Reply(m->client_id, m->request_id);
+        if (!existing || existing->target_epoch <= cached->target_epoch) existing = cached;
+        spdlog::debug("retry {}/{}: same reply again ({})", m->client_id, m->request_id,
+                      existing->plan.plan_id);
+        Publish(Restamp(*existing, m->target_epoch));
         return;
+      }
       case RequestCache::Lookup::kConflict:
         throw Rejection(Status::kInvalidRequest,
                         "request_id: '" + m->request_id +
@@ -226,7 +260,9 @@ struct Server::Impl {
     if (auto existing = store.Reply(m->client_id, m->request_id)) {
       spdlog::info("retry {}/{}: republishing the reply of {} ({})", m->client_id, m->request_id,
                    existing->server_id, existing->plan.plan_id);
-      if (cache.Finish(m->client_id, m->request_id, existing, true)) Publish(existing);
+      if (cache.Finish(m->client_id, m->request_id, existing, true)) {
+        Publish(Restamp(*existing, m->target_epoch));
+      }
       return;
     }
     if (draining) {
@@ -242,8 +278,20 @@ struct Server::Impl {
                     m->request_id, std::chrono::duration<double, std::milli>(Clock::now() - received).count(),
                     plan.details.solve_time_ms);
       const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
+      // Fencing: the client may have moved the request to another server while this one
+      // solved it (e.g. this server was frozen or cut off past its lease): then that
+      // server's answer counts and this one is dropped, not published.
+      const auto epoch = StillMine(*m);
+      if (!epoch) {
+        ++dropped_total;
+        const auto a = store.Address(m->client_id, m->request_id);
+        spdlog::info("solved {}/{} dropped: the client re-addressed it to {} (target epoch {} > {})",
+                     m->client_id, m->request_id, a ? a->target : "?", a ? a->epoch : -1, m->target_epoch);
+        cache.Finish(m->client_id, m->request_id, nullptr, false);
+        return;
+      }
       try {
-        Reply(*m, std::move(plan), keep, /*echo=*/true);
+        Reply(*m, std::move(plan), keep, /*echo=*/true, *epoch);
       } catch (const std::exception& e) {
         spdlog::error("reply to {}/{} failed: {}", m->client_id, m->request_id, e.what());
       }
@@ -254,6 +302,7 @@ struct Server::Impl {
                           " requests already queued; retry later",
                       Keep::kForget);
     }
+    spdlog::debug("queued {}/{} (target epoch {})", m->client_id, m->request_id, m->target_epoch);
   }
 
   /// Writes what intake deferred (main thread, not under `intake`).
@@ -299,7 +348,11 @@ struct Server::Impl {
         spdlog::warn("unreadable request dropped: {}", e.what());
         return;
       }
-      store.Touch(m->client_id, Clock::now());
+      // Every request sample, whoever it is addressed to: its target epoch fences stale answers.
+      if (store.NoteRequest(*m, Clock::now())) {
+        spdlog::info("request {}/{} re-addressed to {} (target epoch {})", m->client_id, m->request_id,
+                     m->target_server.empty() ? "its owner" : m->target_server, m->target_epoch);
+      }
       if (!Mine(*m)) {
         ++ignored_total;
         spdlog::trace("request {}/{} left to {}", m->client_id, m->request_id,
@@ -313,7 +366,11 @@ struct Server::Impl {
   void TakePlans() {
     plan_reader.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
       try {
-        store.Add(dds::ToPlanMessage(s), Clock::now());
+        if (!store.Add(dds::ToPlanMessage(s), Clock::now())) {
+          spdlog::info("stale plan {} rev {} for {}/{} from {} ignored: its request is at a higher "
+                       "target epoch than {}", s.plan_id, s.revision, s.client_id, s.request_id,
+                       s.publisher != nullptr && *s.publisher ? s.publisher : s.server_id, s.target_epoch);
+        }
       } catch (const std::exception& e) {
         spdlog::warn("unreadable plan ignored: {}", e.what());
       }
@@ -326,6 +383,7 @@ struct Server::Impl {
   void AdoptOrphans() {
     if (config.monitor_only || draining) return;
     const auto now = Clock::now();
+    if (now < adopt_after) return;
     auto gone = [&](const std::string& id) {
       return id != config.server_id && !directory.membership().IsLive(id, now);
     };
@@ -336,7 +394,7 @@ struct Server::Impl {
       spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
                    p->plan.revision, p->server_id);
       try {
-        Publish(p, "republish");
+        Publish(Restamp(*p, p->target_epoch), "republish");
       } catch (const std::exception& e) {
         spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
       }
@@ -403,6 +461,7 @@ struct Server::Impl {
     s.load = s.workers > 0 ? static_cast<double>(s.queue_depth + s.in_flight) / s.workers : 0;
     s.clients = static_cast<int>(store.size());
     s.ignored_total = ignored_total;
+    s.fenced_total = store.fenced() + dropped_total + (monitor ? monitor->fenced() : 0);
     char host[256] = {};
     gethostname(host, sizeof host - 1);
     s.host = host;
@@ -437,6 +496,12 @@ int Server::Run() {
   std::uint64_t generation = s.directory.membership().generation();
   while (!s.stop.triggered()) {
     if (Clock::now() >= next_status) {
+      if (const auto now = Clock::now(); now - s.last_pass > s.config.lease + s.config.status_period) {
+        spdlog::warn("this server stalled for {} ms (> lease): no takeover for one lease",
+                     std::chrono::duration_cast<std::chrono::milliseconds>(now - s.last_pass).count());
+        s.adopt_after = now + s.config.lease;
+      }
+      s.last_pass = Clock::now();
       s.PublishStatus();
       adopt();  // also catches servers that fell silent (lease passed, no event)
       s.SweepIdle();

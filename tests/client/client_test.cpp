@@ -1,10 +1,12 @@
 // The client library's own rules (client/client.hpp), against a fake server in this process:
 // resend interval capped at about a second, reply bookkeeping bounded (oldest forgotten
-// first), and tlqr_client's --discovery-timeout-ms. DDS domain 224, loopback.
+// first), tlqr_client's --discovery-timeout-ms (DDS domain 224, loopback), and the fencing
+// of stale answers (domain 211).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <atomic>
+#include <functional>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -12,6 +14,7 @@
 
 #include "client.hpp"
 #include "dds/mapping.hpp"
+#include "dds/membership.hpp"
 #include "dds/topics.hpp"
 #include "scenarios.hpp"
 
@@ -127,6 +130,154 @@ TEST(Client, RequestPlanForgetsItsReplyOnceReturned) {
   o.request_id = "forget-1";
   EXPECT_EQ(c.RequestPlan(testing::PaperRequest(), o).plan.status, Status::kBusy);
   EXPECT_EQ(c.ReplyCount("forget-1"), 0) << "answered entries are not kept";
+}
+
+// Fencing (issue 8, client.hpp Send()): against fake servers "a" and "b" in this process
+// (their statuses, requests and plans written here). Domain 211.
+class ClientFencing : public ::testing::Test {
+ protected:
+  ClientFencing()
+      : p_({211, ""}), status_topic_(p_), plan_topic_(p_), request_topic_(p_),
+        status_(p_, status_topic_, dds::qos::ServerStatus(60s)),
+        plans_(p_, plan_topic_, dds::qos::PlanWriter()),
+        requests_(p_, request_topic_, dds::qos::RequestReader()) {}
+
+  void Announce(const std::string& id, bool draining = false) {
+    dds::ServerStatus s;
+    s.server_id = id;
+    s.lease_ms = 60000;
+    s.workers = 1;
+    s.draining = draining;  // draining: out of the live set at once
+    status_.Write(dds::ServerStatusSample(s).get());
+  }
+  /// The next request sample the fake servers get.
+  dds::RequestMessage NextRequest() {
+    const auto deadline = Clock::now() + 10s;
+    std::optional<dds::RequestMessage> got;
+    while (!got && Clock::now() < deadline) {
+      requests_.Take([&](const tlqr_idl_PlanRequest& s, const dds_sample_info_t&) {
+        if (!got) got = dds::ToRequestMessage(s);
+      });
+      if (!got) std::this_thread::sleep_for(10ms);
+    }
+    if (!got) throw std::runtime_error("no request arrived");
+    return *got;
+  }
+  void Answer(const std::string& client, const std::string& request, const std::string& plan_id,
+              int revision, const std::string& publisher, int epoch) {
+    dds::PlanMessage m;
+    m.client_id = client;
+    m.request_id = request;
+    m.plan = Plan::Failure(Status::kInfeasible, "fake plan " + plan_id);
+    m.plan.plan_id = plan_id;
+    m.plan.revision = revision;
+    m.server_id = publisher.empty() ? "old" : publisher;
+    m.publisher = publisher;
+    m.target_epoch = epoch;
+    plans_.Write(dds::PlanSample(m).get());
+  }
+  static bool WaitFor(const std::function<bool()>& pred) {
+    const auto deadline = Clock::now() + 10s;
+    while (!pred()) {
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(10ms);
+    }
+    return true;
+  }
+  static std::string OwnedByA() {
+    for (int i = 0;; ++i) {
+      const std::string id = "fence-client-" + std::to_string(i);
+      if (dds::RendezvousOwner(id, {"a", "b"}) == "a") return id;
+    }
+  }
+
+  dds::Participant p_;
+  dds::Topic<tlqr_idl_ServerStatus> status_topic_;
+  dds::Topic<tlqr_idl_Plan> plan_topic_;
+  dds::Topic<tlqr_idl_PlanRequest> request_topic_;
+  dds::Writer<tlqr_idl_ServerStatus> status_;
+  dds::Writer<tlqr_idl_Plan> plans_;
+  dds::Reader<tlqr_idl_PlanRequest> requests_;
+};
+
+TEST_F(ClientFencing, AnAnswerOfTheServerARequestLeftIsDiscarded) {
+  std::mutex mutex;
+  std::vector<std::pair<std::string, int>> stale;  // (plan id, epoch it lost against)
+  ClientOptions o;
+  o.client_id = OwnedByA();
+  o.on_stale = [&](const dds::PlanMessage& m, int current) {
+    std::lock_guard lock(mutex);
+    stale.emplace_back(m.plan.plan_id, current);
+  };
+  Client c(p_, o);
+  ASSERT_TRUE(plans_.WaitForReaders(1, 10s));
+  Announce("a");
+  Announce("b");
+  ASSERT_TRUE(WaitFor([&] { return c.Owner() == "a"; }));
+  const Request r = testing::PaperRequest();
+  EXPECT_EQ(c.TargetEpoch("r1"), -1);
+  c.Send(r, "r1");
+  auto sent = NextRequest();
+  EXPECT_EQ(sent.target_server, "a");
+  EXPECT_EQ(sent.target_epoch, 0);
+  c.Send(r, "r1");  // a resend to the same live server keeps the epoch
+  sent = NextRequest();
+  EXPECT_EQ(sent.target_server, "a");
+  EXPECT_EQ(sent.target_epoch, 0);
+  // a leaves the live set (as a cut-off server does when its lease passes): the request
+  // goes to b at epoch 1.
+  Announce("a", /*draining=*/true);
+  ASSERT_TRUE(WaitFor([&] { return c.Owner() == "b"; }));
+  c.Send(r, "r1");
+  sent = NextRequest();
+  EXPECT_EQ(sent.target_server, "b");
+  EXPECT_EQ(sent.target_epoch, 1);
+  EXPECT_EQ(c.TargetEpoch("r1"), 1);
+  // a's answer (solved during the cut) arrives first, then b's: only b's counts.
+  Answer(c.id(), "r1", "a-1", 0, "a", 0);
+  Answer(c.id(), "r1", "b-1", 0, "b", 1);
+  auto reply = c.WaitReply("r1", Clock::now() + 10s);
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->plan.plan_id, "b-1");
+  EXPECT_EQ(c.ReplyCount("r1"), 1);
+  EXPECT_EQ(c.StaleCount(), 1u);
+  EXPECT_EQ(c.LatestPlan()->plan.plan_id, "b-1");
+  {
+    std::lock_guard lock(mutex);
+    ASSERT_EQ(stale.size(), 1u);
+    EXPECT_EQ(stale[0], std::make_pair(std::string("a-1"), 1));
+  }
+  // Revisions of a's stale plan are discarded too; b's are followed.
+  Answer(c.id(), "r1", "a-1", 1, "a", 0);
+  Answer(c.id(), "r1", "b-1", 1, "b", 1);
+  ASSERT_TRUE(c.WaitRevision("b-1", 0, Clock::now() + 10s));
+  EXPECT_FALSE(c.WaitRevision("a-1", 0, Clock::now()));
+  EXPECT_EQ(c.StaleCount(), 2u);
+  // A late copy of b's reply (another writer's) does not take the latest back to revision 0.
+  Answer(c.id(), "r1", "b-1", 0, "c", 1);
+  ASSERT_TRUE(c.WaitReplyCount("r1", 2, Clock::now() + 10s));
+  EXPECT_EQ(c.LatestPlan()->plan.revision, 1);
+  // Odd epochs: negative counts as 0 (stale here); an unknown request has nothing to lose
+  // against; a plan of an older server (no publisher) is not fenced.
+  Answer(c.id(), "r1", "a-2", 0, "a", -7);
+  Answer(c.id(), "other", "x-1", 0, "a", 99);
+  ASSERT_TRUE(c.WaitReplyCount("other", 1, Clock::now() + 10s));
+  EXPECT_EQ(c.StaleCount(), 3u);
+  Answer(c.id(), "r1", "old-1", 0, "", 0);
+  ASSERT_TRUE(c.WaitReplyCount("r1", 3, Clock::now() + 10s));
+  EXPECT_EQ(c.StaleCount(), 3u);
+  // a comes back: a resend stays with b (which lives) at epoch 1.
+  Announce("a");
+  ASSERT_TRUE(WaitFor([&] {
+    for (const auto& [s, live] : c.Servers()) {
+      if (s.server_id == "a" && live) return true;
+    }
+    return false;
+  }));
+  c.Send(r, "r1");
+  sent = NextRequest();
+  EXPECT_EQ(sent.target_server, "b");
+  EXPECT_EQ(sent.target_epoch, 1);
 }
 
 TEST(TlqrClient, DiscoveryTimeoutFailsWithAClearMessageAndExitCode) {

@@ -1,9 +1,10 @@
 // Scale-out on loopback (issue 8): several tlqr_server processes in one DDS domain route
 // each client to one owner (rendezvous hash over the live set, sticky while the owner
 // lives), take over a killed server's clients (pending requests, retries, replanning), and
-// answer every request exactly once. Domains 200-209; every server is stopped at the end.
+// answer every request exactly once. Domains 200-210; every server is stopped at the end.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <map>
 #include <memory>
 
@@ -255,6 +256,83 @@ TEST_F(ScaleOut, AJoiningServerDoesNotTakeClientsMidPlan) {
   ASSERT_TRUE(fresh.WaitForServer(seconds(10)));
   ASSERT_TRUE(WaitLive(fresh, {"a", "n"}));
   EXPECT_EQ(fresh.RequestPlan(Small(1, 2)).server_id, "n");
+}
+
+// Issue 8's fencing hole: a server frozen (SIGSTOP) while it solves a request outlives its
+// lease; the client re-addresses the request to the other server and accepts that plan;
+// when the frozen server resumes it finishes its own solve. Its plan must not reach the
+// client as a second answer, must not become anybody's latest plan, and must not be what
+// a takeover republishes. Domain 210.
+TEST_F(ScaleOut, AFrozenServersLateReplyIsFencedOff) {
+  const std::vector<std::string> ids{"a", "b"};
+  for (const auto& id : ids) Start(210, id);
+  const std::string client_id = ClientOwnedBy("a", ids, "fenced-");
+  client::Client& c = NewClient(client_id);
+  ASSERT_TRUE(c.WaitForServer(seconds(10)));
+  ASSERT_TRUE(WaitLive(c, ids));
+  // A solve long enough to freeze a in the middle of it: Ipopt, K = 1000 (~0.4 s).
+  Request slow = testing::PaperRequest();
+  slow.horizon = 1000;
+  slow.dt = 14.0 / 1000;
+  slow.solver = "ipopt";
+  slow.initial_guess = "zero";
+  slow.deadline_ms = 30000;
+  const std::string rid = c.Send(slow, "slow-1");
+  ASSERT_TRUE(c.WaitForRequestAcks(milliseconds(5000)));  // a (and b) hold the request
+  servers_.at("a")->Signal(SIGSTOP);
+  bool resumed = false;
+  struct Resume {  // never leave a frozen on a failed assertion (its SIGKILL reaps it anyway)
+    Process* p;
+    bool* done;
+    ~Resume() { if (!*done) p->Signal(SIGCONT); }
+  } resume{servers_.at("a").get(), &resumed};
+  // a's lease passes; the client sends the request again, same id, to b, and takes b's plan.
+  auto reply = c.WaitReplyOrTakeover(slow, rid, Clock::now() + seconds(30));
+  ASSERT_TRUE(reply) << "no reply from b";
+  ASSERT_EQ(reply->plan.status, Status::kOk) << reply->plan.message;
+  ASSERT_EQ(reply->server_id, "b");
+  servers_.at("a")->Signal(SIGCONT);
+  resumed = true;
+  ASSERT_TRUE(WaitLive(c, ids));
+  // a finishes its solve (its solve counter says so), then everything settles.
+  const auto deadline = Clock::now() + seconds(30);
+  bool solved = false;
+  while (!solved && Clock::now() < deadline) {
+    for (const auto& [s, live] : c.Servers()) solved = solved || (live && s.server_id == "a" && s.solves_total >= 1);
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  ASSERT_TRUE(solved) << "a never finished its solve";
+  Settled(c);
+  // The client got one answer to the request: b's.
+  EXPECT_EQ(c.ReplyCount(rid), 1);
+  ASSERT_TRUE(c.LatestPlan());
+  EXPECT_EQ(c.LatestPlan()->plan.plan_id, reply->plan.plan_id);
+  // What the plan topic holds for the client (every writer's latest, as a late joiner gets
+  // it) comes down to b's plan.
+  {
+    dds::Participant late_participant(dds::DomainOptions{210, ""});
+    client::Client late(late_participant, client::ClientOptions{client_id});
+    auto latest = late.WaitLatestPlan(Clock::now() + seconds(10));
+    std::this_thread::sleep_for(milliseconds(1000));  // every writer's copy
+    latest = late.LatestPlan();
+    ASSERT_TRUE(latest);
+    EXPECT_EQ(latest->plan.plan_id, reply->plan.plan_id) << "a late joiner follows a's stale plan";
+  }
+  // b leaves: a takes the client over and republishes the latest plan it holds, which must
+  // be b's, not its own stale one.
+  Kill("b");
+  ASSERT_TRUE(WaitLive(c, {"a"}, milliseconds(10000)));
+  std::this_thread::sleep_for(milliseconds(1500));  // a's takeover pass
+  {
+    dds::Participant late_participant(dds::DomainOptions{210, ""});
+    client::Client late(late_participant, client::ClientOptions{client_id});
+    auto latest = late.WaitLatestPlan(Clock::now() + seconds(10));
+    std::this_thread::sleep_for(milliseconds(500));
+    latest = late.LatestPlan();
+    ASSERT_TRUE(latest) << "a holds no plan for the client";
+    EXPECT_EQ(latest->plan.plan_id, reply->plan.plan_id) << "a republished its stale plan";
+    EXPECT_EQ(latest->plan.cost, reply->plan.cost);
+  }
 }
 
 }  // namespace
