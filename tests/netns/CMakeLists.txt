@@ -39,3 +39,13 @@ foreach(scenario exactly_once kill partition)
   set_tests_properties(netns.scaleout_${scenario} PROPERTIES
     LABELS "netns;scaleout" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endforeach()
+
+# Fencing (issue 8): a server cut off while it solves publishes a stale plan when its cable
+# returns; the client, the plan stores and a later takeover keep the re-addressed server's.
+add_test(NAME netns.scaleout_fence
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fence_test.sh
+          --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
+          --request ${PROJECT_SOURCE_DIR}/docker/request.json
+          --log-dir ${CMAKE_CURRENT_BINARY_DIR}/scaleout_fence)
+set_tests_properties(netns.scaleout_fence PROPERTIES
+  LABELS "netns;scaleout" TIMEOUT 600 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Checks of tests/netns/scaleout_test.sh: replies in the server logs, run traces, probes.
 
-- every (client, request id) was answered with exactly one plan id over all servers (a
-  republished reply keeps its plan id); with --scenario exactly_once also by one server
-  only (resends of an unanswered id get the same reply again from it);
+- every (client, request id) was answered with exactly one plan id over all servers at the
+  request's highest target epoch (a republished reply keeps its plan id; a reply at a lower
+  epoch is a stale answer that every reader fences off, server/README.md "Fencing"); with
+  --scenario exactly_once also by one server only (resends of an unanswered id get the same
+  reply again from it) and never at an epoch above 0;
 - every run's trace covers the whole horizon on a plan that a server sent to that run, with
   strictly increasing revisions;
 - kill / partition: every probe request got an ok plan; the takeover time (fault -> first
@@ -17,7 +19,7 @@ import re
 import sys
 from collections import defaultdict
 
-REPLY = re.compile(r"reply (\S+?)/(\S+): (\w+) \((\S*)\)")
+REPLY = re.compile(r"reply (\S+?)/(\S+): (\w+) \((\S*)\)(?: epoch (\d+))?")
 PROBE = re.compile(r"request (\d+) server (\S*) plan (\S*) status (\w+) latency_ms ([\d.]+) unix_s ([\d.]+)")
 
 
@@ -38,8 +40,16 @@ def main():
             for line in f:
                 m = REPLY.search(line)
                 if m:
-                    replies[(m.group(1), m.group(2))].append((os.path.basename(log), m.group(4)))
-    for key, got in replies.items():
+                    replies[(m.group(1), m.group(2))].append(
+                        (os.path.basename(log), m.group(4), int(m.group(5) or 0)))
+    stale = 0
+    for key, got in list(replies.items()):
+        top = max(e for _, _, e in got)
+        stale += sum(1 for _, _, e in got if e < top)
+        if a.scenario == "exactly_once" and top > 0:
+            errors.append(f"{key[0]}/{key[1]}: re-addressed (epoch {top}) without a fault: {got}")
+        got = [(s, p) for s, p, e in got if e == top]
+        replies[key] = got
         plans = {p for _, p in got}
         if len(plans) != 1:
             errors.append(f"{key[0]}/{key[1]}: answered with {len(plans)} different plans: {got}")
@@ -49,7 +59,8 @@ def main():
             errors.append(f"{key[0]}/{key[1]}: answered by {len({s for s, _ in got})} servers: {got}")
     print(f"scaleout_check: {len(replies)} requests answered, "
           f"{sum(len(v) for v in replies.values())} reply samples, "
-          f"{sum(1 for v in replies.values() if len({p for _, p in v}) > 1)} with conflicting plans")
+          f"{sum(1 for v in replies.values() if len({p for _, p in v}) > 1)} with conflicting plans, "
+          f"{stale} stale (fenced) reply samples")
 
     for i in range(1, a.runs + 1):
         client = f"run{i}"
