@@ -307,6 +307,17 @@ TEST_F(ScaleOut, AFrozenServersLateReplyIsFencedOff) {
   EXPECT_EQ(c.ReplyCount(rid), 1);
   ASSERT_TRUE(c.LatestPlan());
   EXPECT_EQ(c.LatestPlan()->plan.plan_id, reply->plan.plan_id);
+  // The monitors follow b's plan, not a's: a report far off b's plan is replanned by b.
+  Eigen::VectorXd x = reply->plan.nominal.states.col(2);
+  x(0) += 0.5;
+  std::optional<dds::PlanMessage> next;
+  for (int i = 0; i < 20 && !next; ++i) {
+    c.Report({"", reply->plan.plan_id, 0, 2, x, 0.5});
+    next = c.WaitRevision(reply->plan.plan_id, 0, Clock::now() + milliseconds(500));
+  }
+  ASSERT_TRUE(next) << "no monitor replans b's plan (do they follow a's stale one?)";
+  EXPECT_EQ(next->server_id, "b");
+  EXPECT_EQ(c.LatestPlan()->plan.plan_id, reply->plan.plan_id);
   // What the plan topic holds for the client (every writer's latest, as a late joiner gets
   // it) comes down to b's plan.
   {
@@ -331,7 +342,7 @@ TEST_F(ScaleOut, AFrozenServersLateReplyIsFencedOff) {
     latest = late.LatestPlan();
     ASSERT_TRUE(latest) << "a holds no plan for the client";
     EXPECT_EQ(latest->plan.plan_id, reply->plan.plan_id) << "a republished its stale plan";
-    EXPECT_EQ(latest->plan.cost, reply->plan.cost);
+    EXPECT_EQ(latest->plan.revision, next->plan.revision);
   }
 }
 
