@@ -1,7 +1,7 @@
 // The client library's own rules (client/client.hpp), against a fake server in this process:
 // resend interval capped at about a second, reply bookkeeping bounded (oldest forgotten
-// first), tlqr_client's --discovery-timeout-ms (DDS domain 224, loopback), and the fencing
-// of stale answers (domain 211).
+// first), tlqr_client's --discovery-timeout-ms (DDS domains 224, 212, 213, loopback), and the
+// fencing of stale answers (domain 211).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -23,6 +23,9 @@ namespace {
 
 using namespace std::chrono_literals;
 constexpr int kDomain = 224;
+// The two tests with a FakeServer get domains of their own: ctest runs tests in parallel, and
+// one test's fake server answering the other's requests made the resend test flaky.
+constexpr int kResendDomain = 212, kForgetDomain = 213;
 
 /// Answers a request only when its `answer_on`-th copy arrives; records when copies came.
 class FakeServer {
@@ -75,7 +78,7 @@ class FakeServer {
 };
 
 TEST(Client, ResendsAreAtMostAboutASecondApartWhateverTheTimeout) {
-  dds::Participant p({kDomain, ""});
+  dds::Participant p({kResendDomain, ""});
   FakeServer server(p, 3);  // a request and its first resend are "lost"
   Client c(p);
   ASSERT_TRUE(c.WaitForServer(10s));
@@ -122,7 +125,7 @@ TEST(Client, ReplyBookkeepingIsBoundedAndForgetsTheOldestFirst) {
 }
 
 TEST(Client, RequestPlanForgetsItsReplyOnceReturned) {
-  dds::Participant p({kDomain, ""});
+  dds::Participant p({kForgetDomain, ""});
   FakeServer server(p, 1);
   Client c(p);
   ASSERT_TRUE(c.WaitForServer(10s));
