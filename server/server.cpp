@@ -377,6 +377,19 @@ struct Server::Impl {
     });
   }
 
+  /// The main loop passes here at least every status period (its wait's deadline): a longer
+  /// gap is a stall of this process (frozen, SIGSTOP, a write blocked during a cable cut), so
+  /// its view of the live set is stale (every peer looks gone): no takeover for one lease.
+  void CheckStall() {
+    const auto now = Clock::now();
+    if (now - last_pass > config.lease + config.status_period) {
+      spdlog::warn("this server stalled for {} ms (> lease): no takeover for one lease",
+                   std::chrono::duration_cast<std::chrono::milliseconds>(now - last_pass).count());
+      adopt_after = now + config.lease;
+    }
+    last_pass = now;
+  }
+
   /// Takeover: the latest plans of clients whose server left the set and that this server
   /// now owns are republished by this server's writer, so that they stay on the topic for
   /// late joiners (a restarted server, a reconnecting client) after their writer is gone.
@@ -495,13 +508,8 @@ int Server::Run() {
   auto next_status = Clock::now();
   std::uint64_t generation = s.directory.membership().generation();
   while (!s.stop.triggered()) {
+    s.CheckStall();
     if (Clock::now() >= next_status) {
-      if (const auto now = Clock::now(); now - s.last_pass > s.config.lease + s.config.status_period) {
-        spdlog::warn("this server stalled for {} ms (> lease): no takeover for one lease",
-                     std::chrono::duration_cast<std::chrono::milliseconds>(now - s.last_pass).count());
-        s.adopt_after = now + s.config.lease;
-      }
-      s.last_pass = Clock::now();
       s.PublishStatus();
       adopt();  // also catches servers that fell silent (lease passed, no event)
       s.SweepIdle();
@@ -509,6 +517,7 @@ int Server::Run() {
       next_status = Clock::now() + s.config.status_period;
     }
     waitset.WaitUntil(next_status);
+    s.CheckStall();
     s.Intake();
     if (const auto g = s.directory.membership().generation(); g != generation) {
       generation = g;

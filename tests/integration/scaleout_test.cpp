@@ -198,8 +198,12 @@ TEST_F(ScaleOut, ARetryToTheNewOwnerGetsTheReplyThatExists) {
   Kill("a");
   ASSERT_TRUE(WaitLive(c, {"b"}, milliseconds(10000)));
   EXPECT_EQ(c.Owner(), "b");
-  c.Send(Small(1, 1), "req-1");  // the same request again, now to b
-  ASSERT_TRUE(c.WaitReplyCount("req-1", 2, Clock::now() + seconds(10)));
+  c.Send(Small(1, 1), "req-1");  // the same request again, now to b (target epoch 1)
+  // b's answer to it (its takeover republishes a's plan too; a copy at epoch 0 that reaches
+  // the client after it moved the request is discarded: the same plan, fenced).
+  auto again = c.WaitReply("req-1", Clock::now() + seconds(10));
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->plan.plan_id, first.plan.plan_id);
   const auto after = Settled(c);
   // b answered with a's plan, without solving.
   EXPECT_EQ(after.at("b").solves_total, before.at("b").solves_total);
