@@ -54,22 +54,9 @@ cfg="$work/cyclonedds.xml"
 netns_cyclone_config "$cfg" "tlqr-fence-$$"
 unset CYCLONEDDS_URI
 
-declare -A server_pid=()
-for i in 1 2 3; do
-  netns_spawn "s$i" "$work/s$i.log" "$server" --dds-config "$cfg" --server-id "s$i" --workers 1 \
-    --lease-ms "$lease_ms" --status-period-ms $((lease_ms / 4)) --log-level debug
-  server_pid[s$i]=$NETNS_LAST_PID
-done
-live_count() {
-  netns_exec "$1" "$client" status --dds-config "$cfg" --json --wait-ms 1500 2>/dev/null |
-    python3 -c 'import json,sys; print(sum(1 for s in json.load(sys.stdin)["servers"] if s["live"]))' 2>/dev/null ||
-    echo 0
-}
+netns_start_servers "$server" "$cfg" "$work" "$lease_ms" s1 s2 s3
 t0=$SECONDS
-until [ "$(live_count c1)" = 3 ]; do
-  [ $((SECONDS - t0)) -lt 60 ] || fail "c1 does not see 3 live servers within 60 s"
-  sleep 0.5
-done
+netns_wait_live "$client" "$cfg" c1 3 || fail "c1 does not see 3 live servers within 60 s"
 say "3 live servers seen from c1"
 
 netns_spawn c1 "$work/run.log" "$client" run "$work/slow.json" --client-id fence1 --eps 0.01 --seed 1 \
@@ -106,11 +93,7 @@ until grep -q 'reply fence1/' "$work/$victim.log"; do
 done
 netns_link_up "$victim"
 say "$answerer answered; $victim published its own plan during the cut; cable back"
-t0=$SECONDS
-until [ "$(live_count c1)" = 3 ]; do
-  [ $((SECONDS - t0)) -lt 30 ] || fail "not back to 3 live servers within 30 s of the cable"
-  sleep 0.5
-done
+netns_wait_live "$client" "$cfg" c1 3 30 || fail "not back to 3 live servers within 30 s of the cable"
 
 rc=0
 t0=$SECONDS
@@ -122,7 +105,7 @@ wait "$run_pid" || rc=$?
 [ "$rc" = 0 ] || fail "the run exited $rc"
 
 # B leaves: the new owner of fence1 republishes the plan its store holds as the latest.
-netns_stop "${server_pid[$answerer]}" KILL
+netns_stop "${NETNS_SERVER_PID[$answerer]}" KILL
 t0=$SECONDS
 until grep -q 'takeover: client fence1 ' "$work"/s?.log; do
   [ $((SECONDS - t0)) -lt 30 ] || fail "nobody took fence1 over within 30 s of killing $answerer"
@@ -174,7 +157,7 @@ sys.exit(1 if errors else 0)
 PY
 for i in 1 2 3; do
   [ "s$i" = "$answerer" ] && continue
-  kill -0 "${server_pid[s$i]}" 2>/dev/null || fail "s$i died"
+  kill -0 "${NETNS_SERVER_PID[s$i]}" 2>/dev/null || fail "s$i died"
 done
 say "took $((SECONDS - t_start)) s"
 echo "fence_test: 1 passed, 0 failed"

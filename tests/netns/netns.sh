@@ -179,6 +179,36 @@ netns_cyclone_config() {
   } >"$file"
 }
 
+# netns_start_servers SERVER CFG WORK LEASE_MS HOST...: one tlqr_server per HOST (server id =
+# host name, one worker, status every lease/4), logs in WORK/HOST.log; pids in NETNS_SERVER_PID.
+declare -gA NETNS_SERVER_PID=()
+netns_start_servers() {
+  local bin=$1 cfg=$2 dir=$3 lease=$4 host
+  shift 4
+  for host in "$@"; do
+    netns_spawn "$host" "$dir/$host.log" "$bin" --dds-config "$cfg" --server-id "$host" --workers 1 \
+      --lease-ms "$lease" --status-period-ms $((lease / 4)) --log-level debug
+    NETNS_SERVER_PID[$host]=$NETNS_LAST_PID
+  done
+}
+
+# netns_live_count CLIENT CFG HOST: how many servers `tlqr_client status` on HOST lists as live.
+netns_live_count() {
+  netns_exec "$3" "$1" status --dds-config "$2" --json --wait-ms 1500 2>/dev/null |
+    python3 -c 'import json,sys; print(sum(1 for s in json.load(sys.stdin)["servers"] if s["live"]))' 2>/dev/null ||
+    echo 0
+}
+
+# netns_wait_live CLIENT CFG HOST N [SECONDS]: until HOST sees N live servers (true), or
+# SECONDS (60) have passed (false).
+netns_wait_live() {
+  local t0=$SECONDS limit=${5:-60}
+  until [ "$(netns_live_count "$1" "$2" "$3")" = "$4" ]; do
+    [ $((SECONDS - t0)) -lt "$limit" ] || return 1
+    sleep 0.5
+  done
+}
+
 netns_cleanup() {
   local pid name
   for pid in "${NETNS_PIDS[@]}"; do

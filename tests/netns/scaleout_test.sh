@@ -54,24 +54,10 @@ cfg="$work/cyclonedds.xml"
 netns_cyclone_config "$cfg" "tlqr-scaleout-$scenario-$$"
 unset CYCLONEDDS_URI
 
-declare -A server_pid=()
-for i in 1 2 3; do
-  netns_spawn "s$i" "$work/s$i.log" "$server" --dds-config "$cfg" --server-id "s$i" --workers 1 \
-    --lease-ms "$lease_ms" --status-period-ms $((lease_ms / 4)) --log-level debug
-  server_pid[s$i]=$NETNS_LAST_PID
-done
+netns_start_servers "$server" "$cfg" "$work" "$lease_ms" s1 s2 s3
 
-# live_count HOST: how many servers `tlqr_client status` on HOST lists as live.
-live_count() {
-  netns_exec "$1" "$client" status --dds-config "$cfg" --json --wait-ms 1500 2>/dev/null |
-    python3 -c 'import json,sys; print(sum(1 for s in json.load(sys.stdin)["servers"] if s["live"]))' 2>/dev/null ||
-    echo 0
-}
 t0=$SECONDS
-until [ "$(live_count c1)" = 3 ]; do
-  [ $((SECONDS - t0)) -lt 60 ] || fail "c1 does not see 3 live servers within 60 s"
-  sleep 0.5
-done
+netns_wait_live "$client" "$cfg" c1 3 || fail "c1 does not see 3 live servers within 60 s"
 say "3 live servers seen from c1 after $((SECONDS - t0)) s"
 netns_exec c1 "$client" status --dds-config "$cfg" >&2
 
@@ -112,7 +98,7 @@ if [ "$scenario" != exactly_once ]; then
   say "$alive runs still tracking; fault on $victim"
   t_fault=$(date +%s.%N)
   if [ "$scenario" = kill ]; then
-    netns_stop "${server_pid[$victim]}" KILL
+    netns_stop "${NETNS_SERVER_PID[$victim]}" KILL
   else
     netns_link_down "$victim"
     sleep "$(python3 -c "print(2.5 * $lease_ms / 1000)")"
@@ -137,11 +123,7 @@ for rc in "${rcs[@]}"; do [ "$rc" = 0 ] || bad=$((bad + 1)); done
 [ "$bad" = 0 ] || fail "$bad of $runs runs did not exit 0 (codes ${rcs[*]})"
 
 if [ "$scenario" = partition ]; then
-  t0=$SECONDS
-  until [ "$(live_count c2)" = 3 ]; do
-    [ $((SECONDS - t0)) -lt 30 ] || fail "not back to 3 live servers within 30 s of the cable"
-    sleep 0.5
-  done
+  netns_wait_live "$client" "$cfg" c2 3 30 || fail "not back to 3 live servers within 30 s of the cable"
   say "converged: 3 live servers again"
 fi
 netns_exec c2 "$client" status --dds-config "$cfg" --all >&2 || true
@@ -152,7 +134,7 @@ python3 "$here/scaleout_check.py" --scenario "$scenario" --work "$work" --runs "
   fail "the checks of the traces and logs failed"
 for i in 1 2 3; do
   [ "$scenario" = kill ] && [ "s$i" = "$victim" ] && continue
-  kill -0 "${server_pid[s$i]}" 2>/dev/null || fail "s$i died"
+  kill -0 "${NETNS_SERVER_PID[s$i]}" 2>/dev/null || fail "s$i died"
 done
 say "took $((SECONDS - t_start)) s"
 echo "scaleout_test[$scenario]: 1 passed, 0 failed"
