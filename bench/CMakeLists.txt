@@ -19,6 +19,7 @@ target_link_libraries(core_bench PRIVATE tlqr_core tlqr_warnings)
 # gains vs K, peak RSS (issue 5).
 add_executable(solver_bench solver_bench.cpp)
 target_link_libraries(solver_bench PRIVATE tlqr_core tlqr_warnings)
+target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Scale-out: plans/s with 1 and 2 servers, takeover time after a kill (issue 8).
 add_executable(scaleout_bench scaleout_bench.cpp)
@@ -31,3 +32,4 @@ add_dependencies(scaleout_bench tlqr_server)
 # scenarios and models (issue 5: evidence that it is not tuned to the paper scenario).
 add_executable(start_search start_search.cpp)
 target_link_libraries(start_search PRIVATE tlqr_core tlqr_warnings)
+target_include_directories(start_search PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

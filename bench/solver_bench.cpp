@@ -18,6 +18,7 @@
 #include "optimizer/problem.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
 #include "planner/planner.hpp"
+#include "scenarios.hpp"
 
 namespace {
 
@@ -134,12 +135,7 @@ int main(int argc, char** argv) {
     tlqr::PlannerConfig config;
     config.solver_threads = threads;
     tlqr::Planner planner(config);
-    tlqr::Request r;
-    r.model = "car";
-    r.start = {-1.5, 0.5, 0.0};
-    r.goal = {-0.5, 1.0, 0.0};
-    r.horizon = 20;
-    r.dt = 0.7;
+    tlqr::Request r = tlqr::testing::PaperRequest();
     r.solver = "riccati";
     r.starts = 32;
     std::vector<double> t;

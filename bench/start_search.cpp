@@ -18,16 +18,12 @@
 #include "optimizer/problem.hpp"
 #include "optimizer/trajectory_optimizer.hpp"
 #include "planner/planner.hpp"
+#include "scenarios.hpp"
 
 namespace {
 
 tlqr::Request Paper() {
-  tlqr::Request r;
-  r.model = "car";
-  r.start = {-1.5, 0.5, 0.0};
-  r.goal = {-0.5, 1.0, 0.0};
-  r.horizon = 20;
-  r.dt = 0.7;
+  tlqr::Request r = tlqr::testing::PaperRequest();
   r.solver = "riccati";
   return r;
 }
