@@ -23,7 +23,8 @@ target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/supp
 
 # Scale-out: plans/s with 1 and 2 servers, takeover time after a kill (issue 8).
 add_executable(scaleout_bench scaleout_bench.cpp)
-target_include_directories(scaleout_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
+target_include_directories(scaleout_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration
+                           ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(scaleout_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(scaleout_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(scaleout_bench tlqr_server)

@@ -18,11 +18,14 @@
 
 #include "client.hpp"
 #include "dds/membership.hpp"
+#include "live_servers.hpp"
 #include "process.hpp"
+#include "scenarios.hpp"
 
 namespace {
 
 using namespace tlqr;
+using testing::WaitLive;
 using client::Clock;
 using std::chrono::milliseconds;
 
@@ -34,12 +37,7 @@ struct Options {
 };
 
 Request Car20(const std::string& solver) {
-  Request r;
-  r.model = "car";
-  r.start = {-1.5, 0.5, 0};
-  r.goal = {-0.5, 1.0, 0};
-  r.horizon = 20;
-  r.dt = 0.7;
+  Request r = testing::PaperRequest();
   r.obstacles.push_back({{-1.0, 0.75}, 0.1});
   r.solver = solver;
   r.deadline_ms = 60000;
@@ -52,21 +50,6 @@ std::unique_ptr<testing::Process> StartServer(const Options& o, const std::strin
                              "--status-period-ms", std::to_string(o.lease_ms / 4), "--log-level", "warn"};
   if (!o.domain.config_file.empty()) a.insert(a.end(), {"--dds-config", o.domain.config_file});
   return std::make_unique<testing::Process>(a, "/tmp/scaleout_bench_" + id + ".log");
-}
-
-bool WaitLive(client::Client& c, std::vector<std::string> ids, milliseconds timeout) {
-  std::sort(ids.begin(), ids.end());
-  const auto deadline = Clock::now() + timeout;
-  while (Clock::now() < deadline) {
-    std::vector<std::string> live;
-    for (const auto& [s, ok] : c.Servers()) {
-      if (ok) live.push_back(s.server_id);
-    }
-    std::sort(live.begin(), live.end());
-    if (live == ids) return true;
-    std::this_thread::sleep_for(milliseconds(20));
-  }
-  return false;
 }
 
 /// Closed-loop plans per second over `seconds` with `n` clients; per-server counts.

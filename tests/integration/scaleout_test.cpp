@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "dds/membership.hpp"
+#include "live_servers.hpp"
 #include "service_fixture.hpp"
 
 namespace tlqr::testing {
@@ -50,29 +51,11 @@ class ScaleOut : public ::testing::Test {
 
   /// Waits until a client sees exactly `ids` live.
   bool WaitLive(client::Client& c, std::vector<std::string> ids, milliseconds timeout = milliseconds(20000)) {
-    std::sort(ids.begin(), ids.end());
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      std::vector<std::string> live;
-      for (const auto& [s, ok] : c.Servers()) {
-        if (ok) live.push_back(s.server_id);
-      }
-      std::sort(live.begin(), live.end());
-      if (live == ids) return true;
-      std::this_thread::sleep_for(milliseconds(20));
-    }
-    return false;
+    return testing::WaitLive(c, std::move(ids), timeout);
   }
 
   static Request Small(double gx, double gy, int horizon = 10) {
-    Request r;
-    r.model = "unicycle";
-    r.start = {0, 0, 0};
-    r.goal = {gx, gy, 0};
-    r.horizon = horizon;
-    r.dt = 0.5;
-    r.initial_guess = "interpolate";
-    return r;
+    return testing::SmallUnicycleRequest(gx, gy, horizon);
   }
 
   /// Waits until `server`'s status says it holds the plans of at least `n` clients (it has

@@ -47,14 +47,7 @@ class Service : public ::testing::Test {
   }
 
   static Request Small(double gx, double gy, int horizon = 10) {
-    Request r;
-    r.model = "unicycle";
-    r.start = {0, 0, 0};
-    r.goal = {gx, gy, 0};
-    r.horizon = horizon;
-    r.dt = 0.5;
-    r.initial_guess = "interpolate";
-    return r;
+    return testing::SmallUnicycleRequest(gx, gy, horizon);
   }
 
   static Request Paper() { return testing::PaperRequest(); }

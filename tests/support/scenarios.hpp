@@ -24,6 +24,18 @@ inline Request SidewaysRequest() {
   return r;
 }
 
+/// A short unicycle plan to (gx, gy) from the origin: cheap, for service tests that need many.
+inline Request SmallUnicycleRequest(double gx, double gy, int horizon = 10) {
+  Request r;
+  r.model = "unicycle";
+  r.start = {0, 0, 0};
+  r.goal = {gx, gy, 0};
+  r.horizon = horizon;
+  r.dt = 0.5;
+  r.initial_guess = "interpolate";
+  return r;
+}
+
 /// Best known optimum of the paper scenario (PROBLEM.md section 2).
 inline constexpr double kPaperBestCost = 1.0340543436;
 /// Ipopt from all-zero controls (PROBLEM.md section 2; two formulations agree).
