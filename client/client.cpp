@@ -23,7 +23,11 @@ namespace {
 constexpr dds_attach_t kStop = 1, kStatus = 2;
 // How often a waiting request checks that its server is still live (takeover latency).
 constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
-constexpr size_t kMaxReplies = 4096;  // request ids (and plan ids) remembered, oldest dropped first
+constexpr size_t kMaxReplies = 4096;  // request ids remembered, oldest dropped first
+// Replanned plan ids whose newest revision (>= 1) is kept, least recently revised dropped
+// first: a client follows one plan at a time, and a K=1000 plan is ~150 kB (4096 of them
+// were 600 MB, and each reply landed in fresh memory: ~40 page faults).
+constexpr size_t kMaxFollowed = 8;
 /// Resend interval: the timeout's share per attempt, but from 250 ms doubling to at most 1 s.
 constexpr auto kFirstResend = std::chrono::milliseconds(250);
 constexpr auto kMaxResend = std::chrono::milliseconds(1000);
@@ -90,8 +94,8 @@ struct Client::Impl {
   std::map<std::string, Shared> replies;  // first reply per request id
   std::map<std::string, int> reply_counts;
   std::deque<std::string> reply_order;  // request ids as they first got a reply, oldest first
-  std::map<std::string, Shared> revisions;  // newest revision per plan id
-  std::deque<std::string> revision_order;  // plan ids as they first arrived, oldest first
+  std::map<std::string, Shared> revisions;  // newest revision (>= 1) per replanned plan id
+  std::deque<std::string> revision_order;  // plan ids, least recently revised first
   Shared latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
@@ -210,12 +214,19 @@ struct Client::Impl {
           reply_order.pop_front();
         }
       }
-      auto [it, inserted] = revisions.try_emplace(m->plan.plan_id);
-      if (inserted) revision_order.push_back(m->plan.plan_id);
-      if (inserted || m->plan.revision > it->second->plan.revision) it->second = m;
-      while (revision_order.size() > kMaxReplies) {
-        revisions.erase(revision_order.front());
-        revision_order.pop_front();
+      if (m->plan.revision > 0) {  // a reply (revision 0) is RequestPlan's, not a revision
+        auto [it, inserted] = revisions.try_emplace(m->plan.plan_id);
+        if (inserted || m->plan.revision > it->second->plan.revision) {
+          it->second = m;
+          if (!inserted) {
+            revision_order.erase(std::find(revision_order.begin(), revision_order.end(), m->plan.plan_id));
+          }
+          revision_order.push_back(m->plan.plan_id);
+        }
+        while (revision_order.size() > kMaxFollowed) {
+          revisions.erase(revision_order.front());
+          revision_order.pop_front();
+        }
       }
       // An older revision of the plan followed (a late copy from another writer) does not
       // replace the latest.

@@ -87,7 +87,8 @@ class Client {
   /// Waits until ReplyCount(request_id) >= n; false on timeout.
   bool WaitReplyCount(const std::string& request_id, int n, Clock::time_point deadline);
 
-  /// The newest revision of `plan_id` above `revision`, waiting until `deadline`.
+  /// The newest revision of `plan_id` above `revision` (>= 0), waiting until `deadline`.
+  /// Revisions are kept for the 8 plan ids revised last (the plan being followed stays).
   std::optional<dds::PlanMessage> WaitRevision(const std::string& plan_id, int revision,
                                                Clock::time_point deadline);
   /// After reporting an error above the threshold at `step`: waits until `deadline` for

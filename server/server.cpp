@@ -90,10 +90,7 @@ struct Server::Impl {
         pool(std::make_unique<WorkerPool>(config.pool)),
         participant(config.dds),
         request_topic(participant), plan_topic(participant), status_topic(participant),
-        // Deep enough for every reply that can be unacknowledged per client: all queued,
-        // all being solved, and a margin for busy replies (qos.hpp).
-        plans(participant, plan_topic,
-              dds::qos::PlanWriter(pool->capacity() + 2 * pool->workers() + 64)),
+        plans(participant, plan_topic, dds::qos::PlanWriter()),
         status(participant, status_topic, dds::qos::ServerStatus(config.lease)),
         plan_reader(participant, plan_topic, dds::qos::PeerPlanReader()),
         directory(participant),

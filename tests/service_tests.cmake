@@ -6,6 +6,10 @@ tlqr_add_gtest(dds_test
   SOURCES ${_svc}/common/dds/mapping_test.cpp ${_svc}/common/dds/endpoint_test.cpp
           ${_svc}/common/dds/membership_test.cpp ${_svc}/common/dds/reply_fence_test.cpp
   LIBS tlqr_dds)
+add_executable(plan_reader_child ${_svc}/common/dds/plan_reader_child.cpp)
+target_link_libraries(plan_reader_child PRIVATE tlqr_dds tlqr_warnings)
+target_compile_definitions(dds_test PRIVATE TLQR_PLAN_READER_CHILD="$<TARGET_FILE:plan_reader_child>")
+add_dependencies(dds_test plan_reader_child)
 tlqr_add_gtest(server_test
   SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp
           ${_svc}/server/config_test.cpp ${_svc}/server/monitor_test.cpp

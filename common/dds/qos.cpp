@@ -60,11 +60,7 @@ Qos& Qos::IgnoreOwnParticipant() {
 namespace qos {
 Qos RequestWriter() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 Qos RequestReader() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
-Qos PlanWriter(int depth) {
-  depth = std::max(depth, kPlanDepth);
-  return std::move(Qos().Reliable().TransientLocal().KeepLast(depth).DurabilityHistory(1).ResourceLimits(
-      DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, depth));
-}
+Qos PlanWriter() { return std::move(Qos().Reliable().TransientLocal().KeepAll().DurabilityHistory(1)); }
 Qos PlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll()); }
 Qos PeerPlanReader() { return std::move(Qos().Reliable().TransientLocal().KeepAll().IgnoreOwnParticipant()); }
 Qos Tracking() { return std::move(Qos().Reliable().Volatile().KeepLast(8)); }

@@ -47,7 +47,7 @@ class Qos {
 ///
 /// | topic               | reliability | durability      | history              |
 /// | tlqr/plan_request   | reliable    | volatile        | keep all             |
-/// | tlqr/plan           | reliable    | transient-local | writer keep last kPlanDepth / client, 1 kept for late joiners; reader keep all |
+/// | tlqr/plan           | reliable    | transient-local | keep all; 1 per client kept for late joiners |
 /// | tlqr/tracking       | reliable    | volatile        | keep last 8 / client |
 /// | tlqr/replan_event   | reliable    | volatile        | keep last 16 / client|
 /// | tlqr/server_status  | reliable    | transient-local | keep last 1 / server; writer liveliness lease (issue 8) |
@@ -55,20 +55,21 @@ class Qos {
 /// Requests: keep-all so that concurrent requests of one client (same key) are never
 /// replaced; volatile because a request is only meaningful to servers that are up (clients
 /// retry with the same request id). Plans: the reply must arrive (reliable) even when a
-/// client has many requests in flight and packets are lost: the writer history holds up to
-/// `depth` unacknowledged plans per client id (a keep-last writer drops an unacknowledged
-/// sample when a newer one of the same key needs its place, and it is never retransmitted),
-/// so `depth` must cover what can be outstanding per client (the server passes its queue
-/// capacity plus its solver slots plus a margin; at least kPlanDepth). Once acknowledged,
-/// only the latest plan per client id is kept (durability service history 1), so a client
-/// that (re)joins reads its latest plan at once and memory does not grow with the depth.
+/// client has many requests in flight and packets are lost, so the writer keeps all
+/// unacknowledged plans (a keep-last writer drops an unacknowledged sample when a newer one
+/// of the same key needs its place, and it is never retransmitted). Once acknowledged, only
+/// the latest plan per client id is kept (durability service history 1), so a client that
+/// (re)joins reads its latest plan at once. Not keep-last N: with Cyclone 0.10.2 such a
+/// writer held up to N plans per client id while they waited for their acknowledgements
+/// (N = 256: a K=1000 plan written every ms for one client kept all 100 written, +9 MB, and
+/// every write serialized into fresh memory, 22 page faults of ~12 us each on this VM); a
+/// keep-all writer releases them as acknowledgements come
+/// (Endpoint.PlanWriterReleasesPlansAsTheyAreAcknowledged).
 /// Readers keep all so that a burst of replies to one client is not collapsed.
 namespace qos {
-/// Smallest plan writer depth (per client id).
-inline constexpr int kPlanDepth = 256;
 Qos RequestWriter();
 Qos RequestReader();
-Qos PlanWriter(int depth = kPlanDepth);
+Qos PlanWriter();
 Qos PlanReader();
 /// A plan reader of a server: only other participants' plans (the server hands its own plans
 /// to its store and monitor directly: no local delivery, wake-up and copy per reply).

@@ -124,6 +124,42 @@ TEST(Client, ReplyBookkeepingIsBoundedAndForgetsTheOldestFirst) {
   }
 }
 
+// Revisions are kept for the 8 plan ids revised last (client.cpp kMaxFollowed): the plan a
+// client follows stays however many other plans are revised; an old plan nobody revises goes.
+TEST(Client, RevisionsAreKeptForTheRecentlyRevisedPlansOnly) {
+  dds::Participant p({kDomain, ""});
+  Client c(p);
+  dds::Topic<tlqr_idl_Plan> topic(p);
+  dds::Writer<tlqr_idl_Plan> writer(p, topic, dds::qos::PlanWriter());
+  ASSERT_TRUE(writer.WaitForReaders(1, 10s));
+  auto write = [&](const std::string& plan_id, int revision) {
+    dds::PlanMessage m;
+    m.client_id = c.id();
+    m.request_id = "req-" + plan_id;
+    m.plan = Plan::Failure(Status::kBusy, "revisions");
+    m.plan.plan_id = plan_id;
+    m.plan.revision = revision;
+    writer.Write(dds::PlanSample(m).get());
+  };
+  write("followed", 1);
+  write("old", 1);
+  for (int i = 0; i < 40; ++i) {
+    write("other-" + std::to_string(i), 1);
+    write("followed", i + 2);
+  }
+  ASSERT_TRUE(writer.WaitForAcks(10s));
+  const auto followed = c.WaitRevision("followed", 40, Clock::now() + 10s);
+  ASSERT_TRUE(followed.has_value());
+  EXPECT_EQ(followed->plan.revision, 41);
+  EXPECT_TRUE(c.WaitRevision("other-39", 0, Clock::now() + 5s).has_value()) << "a recent plan is kept";
+  EXPECT_FALSE(c.WaitRevision("old", 0, Clock::now()).has_value()) << "41 plans later, the old one is gone";
+  EXPECT_FALSE(c.WaitRevision("other-0", 0, Clock::now()).has_value());
+  write("reply", 0);
+  ASSERT_TRUE(writer.WaitForAcks(10s));
+  ASSERT_TRUE(c.WaitReplyCount("req-reply", 1, Clock::now() + 5s));
+  EXPECT_TRUE(c.WaitRevision("other-33", 0, Clock::now()).has_value()) << "a reply (revision 0) evicts nothing";
+}
+
 TEST(Client, RequestPlanForgetsItsReplyOnceReturned) {
   dds::Participant p({kForgetDomain, ""});
   FakeServer server(p, 1);

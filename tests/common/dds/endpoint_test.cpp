@@ -7,10 +7,13 @@
 #include <cstdlib>
 #include <mutex>
 #include <cstring>
+#include <malloc.h>
+#include <sys/resource.h>
 #include <thread>
 
 #include "dds/mapping.hpp"
 #include "dds/topics.hpp"
+#include "integration/process.hpp"
 
 namespace tlqr::dds {
 namespace {
@@ -207,6 +210,53 @@ TEST_F(Endpoint, FailedCallThrowsErrorNamingTheCall) {
     EXPECT_NE(std::string(e.what()).find("dds_create_topic"), std::string::npos);
     EXPECT_LT(e.code(), 0);
   }
+}
+
+// The plan writer holds a plan only until it is acknowledged (and the latest per client id for
+// late joiners, qos.hpp): writing one K=1000 plan per millisecond for one client, its heap
+// stays flat. The reader is another process (with a reader in the same process Cyclone keeps
+// no history). The keep-last-256 writer of before held all 100 plans here (+9 MB, 22 page
+// faults per write: every write serialized into fresh memory).
+TEST_F(Endpoint, PlanWriterReleasesPlansAsTheyAreAcknowledged) {
+  Topic<tlqr_idl_Plan> topic(participant_);
+  Writer<tlqr_idl_Plan> writer(participant_, topic, qos::PlanWriter());
+  const int total = 110;
+  testing::Process reader({TLQR_PLAN_READER_CHILD, "171", std::to_string(total)},
+                          ::testing::TempDir() + "plan_reader_child.log");
+  ASSERT_TRUE(writer.WaitForReaders(1, 10000ms));
+  PlanMessage m;
+  m.client_id = "one-client";
+  m.plan.nominal.states = Eigen::MatrixXd::Random(3, 1001);
+  m.plan.nominal.controls = Eigen::MatrixXd::Random(2, 1000);
+  m.plan.gains.assign(1000, Eigen::MatrixXd::Random(2, 3));
+  const std::size_t plan_bytes = (3 * 1001 + 2 * 1000 + 6 * 1000) * sizeof(double);
+  int written = 0;
+  auto write = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      m.request_id = "r" + std::to_string(written++);
+      writer.Write(PlanSample(m).get());
+      std::this_thread::sleep_for(1ms);
+    }
+  };
+  auto heap = [] {
+    const struct mallinfo2 i = mallinfo2();
+    return i.uordblks + i.hblkhd;  // in use: heap chunks and mmapped ones
+  };
+  auto faults = [] {
+    rusage u{};
+    getrusage(RUSAGE_THREAD, &u);
+    return u.ru_minflt;
+  };
+  write(10);
+  const std::size_t before = heap();
+  const long f0 = faults();
+  write(total - 10);
+  const std::size_t after = heap();
+  const double faults_per_write = (faults() - f0) / double(total - 10);
+  EXPECT_EQ(reader.Wait(10000ms), 0) << "the reader got every plan";
+  EXPECT_LT(after, before + 10 * plan_bytes)
+      << "heap grew by " << (after - before) / plan_bytes << " plans' worth over 100 plans; "
+      << faults_per_write << " page faults per write";
 }
 
 }  // namespace
