@@ -7,7 +7,7 @@ target_link_libraries(eval_bench PRIVATE tlqr_eval tlqr_warnings)
 # The DDS service: plan latency, throughput, replan reaction, raw DDS round trips (issue 3).
 add_executable(service_bench service_bench.cpp)
 target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
-target_link_libraries(service_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
+target_link_libraries(service_bench PRIVATE tlqr_client_lib tlqr_runtime CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(service_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(service_bench tlqr_server)
 

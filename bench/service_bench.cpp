@@ -17,6 +17,7 @@
 #include "dds/mapping.hpp"
 #include "dds/topics.hpp"
 #include "process.hpp"
+#include "runtime/heap.hpp"
 
 namespace {
 
@@ -181,6 +182,8 @@ void Row(const char* what, const std::vector<double>& e2e, const std::vector<dou
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As tlqr_client does (runtime/heap.hpp): received plans land on resident pages.
+  runtime::KeepFreedMemory();
   dds::DomainOptions domain{199, ""};
   int workers = 2, n20 = 200, n1000 = 20, replans = 30;
   double seconds = 3;

@@ -11,5 +11,5 @@ target_link_libraries(tlqr_client_lib
   PRIVATE nlohmann_json::nlohmann_json tlqr_warnings)
 
 add_executable(tlqr_client main.cpp)
-target_link_libraries(tlqr_client PRIVATE tlqr_client_lib tlqr_json CLI11::CLI11 tlqr_warnings)
+target_link_libraries(tlqr_client PRIVATE tlqr_client_lib tlqr_json tlqr_runtime CLI11::CLI11 tlqr_warnings)
 include(evaluate.cmake)

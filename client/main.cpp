@@ -14,6 +14,7 @@
 #include "io/json_io.hpp"
 #include "planner/planner.hpp"
 #include "run.hpp"
+#include "runtime/heap.hpp"
 #include "status.hpp"
 
 namespace {
@@ -130,6 +131,9 @@ int main(int argc, char** argv) {
       WriteOut(out_path, PlanToJson(result));
       return client::ExitCode(result.status);
     }
+    // plan and run: received plans are freed and made anew (runtime/heap.hpp); before the
+    // participant, whose threads are the first.
+    runtime::KeepFreedMemory();
     dds::Participant participant(domain);
     // Fencing (issue 8): say so when a stale answer (of a server the request left) arrives.
     auto on_stale = [](const dds::PlanMessage& p, int current) {

@@ -18,4 +18,4 @@ target_link_libraries(tlqr_server_lib
   PRIVATE tomlplusplus::tomlplusplus tlqr_warnings)
 
 add_executable(tlqr_server main.cpp)
-target_link_libraries(tlqr_server PRIVATE tlqr_server_lib CLI11::CLI11 tlqr_warnings)
+target_link_libraries(tlqr_server PRIVATE tlqr_server_lib tlqr_runtime CLI11::CLI11 tlqr_warnings)

@@ -98,6 +98,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.GetMs("deadline_grace_ms", c.pool.grace);
     s.Get("cache_entries", c.cache_entries);
     s.Get("cache_bytes", c.cache_bytes);
+    s.Get("heap_reserve_bytes", c.heap_reserve_bytes);
     s.Get("log_level", c.log_level);
     s.GetMs("status_period_ms", c.status_period);
     s.GetMs("lease_ms", c.lease);

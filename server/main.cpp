@@ -5,9 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 
 #include "config.hpp"
+#include "runtime/heap.hpp"
 #include "server.hpp"
 #include "signals.hpp"
 #include "worker.hpp"
@@ -46,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--default-deadline-ms", c.default_deadline_ms, "when a request gives no deadline_ms");
   app.add_option("--deadline-grace-ms", grace_ms, "past a deadline before a stuck worker is killed");
   app.add_option("--cache-entries", c.cache_entries, "answered requests kept for retries");
+  app.add_option("--heap-reserve-bytes", c.heap_reserve_bytes,
+                 "heap touched once at start, so that caches fill on resident pages (0 = none)");
   app.add_flag("--no-monitor", no_monitor, "do not run the replanning monitor here");
   app.add_flag("--monitor-only", c.monitor_only, "run only the replanning monitor");
   app.add_option("--replan-threshold", c.monitor.default_threshold, "default replan threshold");
@@ -77,6 +81,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tlqr_server: %s\n", e.what());
     return 2;
   }
+  // Before any thread starts (runtime/heap.hpp). A worker's plans are freed and made anew
+  // per solve: it keeps its freed memory but reserves none.
+  const auto heap_start = std::chrono::steady_clock::now();
+  const std::size_t reserved = tlqr::runtime::KeepFreedMemory(worker ? 0 : c.heap_reserve_bytes);
+  const auto heap_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - heap_start);
   if (worker) return RunWorker(worker_fd, c.pool.planner);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);
@@ -87,6 +96,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("tlqr_server"));
   spdlog::set_level(spdlog::level::from_str(c.log_level));
   spdlog::set_pattern("[%H:%M:%S.%e] [%P] [%^%l%$] %v");
+  spdlog::info("heap: {} MiB reserved in {:.0f} ms", reserved >> 20, heap_ms.count());
   try {
     std::atomic<Server*> running{nullptr};
     std::atomic<bool> signalled{false};

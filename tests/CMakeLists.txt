@@ -35,6 +35,9 @@ tlqr_add_gtest(planner_test
 tlqr_add_gtest(sim_test
   SOURCES common/sim/simulator_test.cpp
   LIBS tlqr_core)
+tlqr_add_gtest(runtime_test
+  SOURCES common/runtime/heap_test.cpp
+  LIBS tlqr_runtime)
 tlqr_add_gtest(io_test
   SOURCES common/io/json_io_test.cpp
   LIBS tlqr_json)
