@@ -15,7 +15,7 @@ add_library(tlqr_server_lib STATIC
 target_include_directories(tlqr_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tlqr_server_lib
   PUBLIC tlqr_dds tlqr_core tlqr_eval spdlog::spdlog Threads::Threads
-  PRIVATE tomlplusplus::tomlplusplus tlqr_warnings)
+  PRIVATE tlqr_runtime tomlplusplus::tomlplusplus tlqr_warnings)
 
 add_executable(tlqr_server main.cpp)
 target_link_libraries(tlqr_server PRIVATE tlqr_server_lib tlqr_runtime CLI11::CLI11 tlqr_warnings)

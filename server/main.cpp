@@ -5,7 +5,6 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstring>
 
 #include "config.hpp"
@@ -81,11 +80,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tlqr_server: %s\n", e.what());
     return 2;
   }
-  // Before any thread starts (runtime/heap.hpp). A worker's plans are freed and made anew
-  // per solve: it keeps its freed memory but reserves none.
-  const auto heap_start = std::chrono::steady_clock::now();
-  const std::size_t reserved = tlqr::runtime::KeepFreedMemory(worker ? 0 : c.heap_reserve_bytes);
-  const auto heap_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - heap_start);
+  // Before any thread starts (runtime/heap.hpp): plans are freed and made anew.
+  tlqr::runtime::KeepFreedMemory();
+  c.pool.heap_reserve_bytes = c.heap_reserve_bytes;
   if (worker) return RunWorker(worker_fd, c.pool.planner);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);
@@ -96,7 +93,6 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("tlqr_server"));
   spdlog::set_level(spdlog::level::from_str(c.log_level));
   spdlog::set_pattern("[%H:%M:%S.%e] [%P] [%^%l%$] %v");
-  spdlog::info("heap: {} MiB reserved in {:.0f} ms", reserved >> 20, heap_ms.count());
   try {
     std::atomic<Server*> running{nullptr};
     std::atomic<bool> signalled{false};

@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "runtime/heap.hpp"
 #include "worker.hpp"
 
 namespace tlqr::server {
@@ -15,8 +16,11 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
   for (int i = 0; i < config_.workers; ++i) {
     procs.push_back(std::make_unique<WorkerProcess>(config_.exe, WorkerArgs(config_.planner)));
   }
+  const int fast = config_.fast_threads < 0 ? config_.workers : config_.fast_threads;
+  const std::size_t reserve = config_.heap_reserve_bytes / static_cast<std::size_t>(config_.workers + fast);
   for (int i = 0; i < config_.workers; ++i) {
-    threads_.emplace_back([this, p = std::shared_ptr<WorkerProcess>(std::move(procs[i]))] {
+    threads_.emplace_back([this, reserve, p = std::shared_ptr<WorkerProcess>(std::move(procs[i]))] {
+      runtime::ReserveHeap(reserve);
       while (true) {
         Item item;
         {
@@ -38,10 +42,14 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
       }
     });
   }
-  const int fast = config_.fast_threads < 0 ? config_.workers : config_.fast_threads;
-  for (int i = 0; i < fast; ++i) fast_threads_.emplace_back([this] { FastLoop(); });
-  spdlog::info("worker pool: {} solver processes, {} in-process Riccati threads, queue capacity {}",
-               config_.workers, fast, config_.queue_capacity);
+  for (int i = 0; i < fast; ++i) {
+    fast_threads_.emplace_back([this, reserve] {
+      runtime::ReserveHeap(reserve);
+      FastLoop();
+    });
+  }
+  spdlog::info("worker pool: {} solver processes, {} in-process Riccati threads, queue capacity {}, "
+               "{} MiB of heap reserved per thread", config_.workers, fast, config_.queue_capacity, reserve >> 20);
 }
 
 WorkerPool::~WorkerPool() {

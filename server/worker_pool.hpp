@@ -30,6 +30,9 @@ struct PoolConfig {
   int queue_capacity = 64;  ///< jobs waiting (not counting those being solved)
   std::chrono::milliseconds grace{1000};  ///< past a job's deadline before its worker is killed
   std::string exe = "/proc/self/exe";     ///< binary re-executed with --worker
+  /// Heap each pool thread touches at its start, in its own malloc arena (runtime/heap.hpp),
+  /// shared among them: the plans they make (replies, the cache) land on resident pages.
+  std::size_t heap_reserve_bytes = 0;
   PlannerConfig planner;
 };
 

@@ -22,18 +22,28 @@ void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
   out.L.resize(K);
   out.P.resize(K + 1);
   out.P[K] = PK;
-  Eigen::LLT<Eigen::MatrixXd> llt(Wu.rows());
+  const int nx = static_cast<int>(Wx.rows()), nu = static_cast<int>(Wu.rows());
+  Eigen::LLT<Eigen::MatrixXd> llt(nu);
+  // Workspaces outside the loop: no allocation per step.
+  Eigen::MatrixXd PB(nx, nu), S(nu, nu), PtA(nu, nx), closed(nx, nx), AtP(nx, nx), next(nx, nx);
   for (int t = K - 1; t >= 0; --t) {
     const Eigen::MatrixXd& A = lin.A[t];
     const Eigen::MatrixXd& B = lin.B[t];
-    const Eigen::MatrixXd PB = out.P[t + 1] * B;
-    llt.compute(Wu + B.transpose() * PB);
+    PB.noalias() = out.P[t + 1] * B;
+    S = Wu;
+    S.noalias() += B.transpose() * PB;
+    llt.compute(S);
     if (llt.info() != Eigen::Success)
       throw std::invalid_argument("Wu + B'PB is not positive definite at step " +
                                   std::to_string(t) + "; make Wu positive definite");
-    out.L[t] = llt.solve(PB.transpose() * A);
-    out.P[t] = Wx + A.transpose() * out.P[t + 1] * (A - B * out.L[t]);
-    out.P[t] = 0.5 * (out.P[t] + out.P[t].transpose());
+    PtA.noalias() = PB.transpose() * A;
+    out.L[t] = llt.solve(PtA);
+    closed = A;
+    closed.noalias() -= B * out.L[t];
+    AtP.noalias() = A.transpose() * out.P[t + 1];
+    next = Wx;
+    next.noalias() += AtP * closed;
+    out.P[t] = 0.5 * (next + next.transpose());
   }
 }
 

@@ -38,17 +38,25 @@ InitialGuess InterpolateGuess(const PlanningProblem& p) {
   const Eigen::VectorXd mid = 0.5 * (p.u_min + p.u_max);
   const Eigen::VectorXd cruise = mid + 0.25 * (p.u_max - mid);
   constexpr double kRho = 1e-2;
-  Eigen::MatrixXd A(nx, nx), B(nx, nu);
-  Eigen::VectorXd next(nx);
+  // Workspaces outside the loops: no allocation per step (one solve makes several guesses,
+  // and malloc is shared by the server's solver threads).
+  Eigen::MatrixXd A(nx, nx), B(nx, nu), H(nu, nu);
+  Eigen::VectorXd next(nx), r(nx), u(nu), rhs(nu), du(nu);
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(nu);
   g.traj.controls.resize(nu, p.K);
   for (int t = 0; t < p.K; ++t) {
-    Eigen::VectorXd u = cruise;
+    u = cruise;
     for (int it = 0; it < 5; ++it) {
       p.model->Step(p.dt, g.traj.states.col(t), u, next);
       p.model->Jacobians(p.dt, g.traj.states.col(t), u, A, B);
-      const Eigen::VectorXd r = g.traj.states.col(t + 1) - next;
-      const Eigen::MatrixXd H = B.transpose() * B + kRho * Eigen::MatrixXd::Identity(nu, nu);
-      u += H.ldlt().solve(B.transpose() * r - kRho * (u - cruise));
+      r.noalias() = g.traj.states.col(t + 1) - next;
+      H.noalias() = B.transpose() * B;
+      H.diagonal().array() += kRho;
+      rhs.noalias() = B.transpose() * r;
+      rhs -= kRho * (u - cruise);
+      ldlt.compute(H);
+      du = ldlt.solve(rhs);
+      u += du;
       u = u.cwiseMax(p.u_min).cwiseMin(p.u_max);
     }
     g.traj.controls.col(t) = u;

@@ -74,13 +74,18 @@ PlanningProblem BuildProblem(const Request& r) {
 }
 
 double Cost(const PlanningProblem& p, const Trajectory& traj) {
+  // Workspaces outside the loop: no allocation per step.
+  Eigen::VectorXd e(p.nx()), Qe(p.nx()), Ru(p.nu());
   double J = 0;
   for (int t = 0; t < p.K; ++t) {
-    const Eigen::VectorXd e = traj.states.col(t) - p.xg;
-    J += e.dot(p.Q * e) + traj.controls.col(t).dot(p.R * traj.controls.col(t));
+    e.noalias() = traj.states.col(t) - p.xg;
+    Qe.noalias() = p.Q * e;
+    Ru.noalias() = p.R * traj.controls.col(t);
+    J += e.dot(Qe) + traj.controls.col(t).dot(Ru);
   }
-  const Eigen::VectorXd e = traj.states.col(p.K) - p.xg;
-  return J + e.dot(p.Qf * e);
+  e.noalias() = traj.states.col(p.K) - p.xg;
+  Qe.noalias() = p.Qf * e;
+  return J + e.dot(Qe);
 }
 
 double ConstraintViolation::max() const {

@@ -13,17 +13,19 @@ namespace tlqr::runtime {
 
 namespace {
 constexpr int kMmapThreshold = 16 << 20;  // glibc accepts at most 32 MB (HEAP_MAX_SIZE / 2)
-constexpr std::size_t kChunk = 1 << 20;   // below the threshold: reserved from the heap
+constexpr std::size_t kChunk = 1 << 20;   // below the threshold: reserved from the arena
 }  // namespace
 
-std::size_t KeepFreedMemory(std::size_t reserve_bytes) {
-  mallopt(M_ARENA_MAX, 1);
+void KeepFreedMemory() {
   mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
   mallopt(M_TRIM_THRESHOLD, INT_MAX);
+}
+
+std::size_t ReserveHeap(std::size_t bytes) {
   const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
   std::vector<char*> chunks;
-  chunks.reserve(reserve_bytes / kChunk + 1);
-  for (std::size_t done = 0; done < reserve_bytes; done += kChunk) {
+  chunks.reserve(bytes / kChunk + 1);
+  for (std::size_t done = 0; done < bytes; done += kChunk) {
     auto* p = static_cast<char*>(std::malloc(kChunk));
     if (p == nullptr) break;
     // The kernel's part in one call (MADV_POPULATE_WRITE, Linux 5.14; ignored where it is
@@ -33,7 +35,7 @@ std::size_t KeepFreedMemory(std::size_t reserve_bytes) {
     for (std::size_t i = 0; i < kChunk; i += page) reinterpret_cast<volatile char*>(p)[i] = 0;
     chunks.push_back(p);
   }
-  for (char* p : chunks) std::free(p);  // coalesced into the top of the heap, which stays
+  for (char* p : chunks) std::free(p);  // coalesced into the arena's top, which stays
   return chunks.size() * kChunk;
 }
 

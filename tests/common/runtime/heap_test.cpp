@@ -27,7 +27,8 @@ char* Touch(std::size_t n, int value) {
 }
 
 TEST(Heap, ABlockOnTheReservedHeapIsResident) {
-  ASSERT_EQ(KeepFreedMemory(16 << 20), std::size_t{16} << 20);
+  KeepFreedMemory();
+  ASSERT_EQ(ReserveHeap(16 << 20), std::size_t{16} << 20);
 
   // 8 MiB of plans (2048 pages) on the reserved heap: next to no faults.
   const long before = MinorFaults();
