@@ -88,7 +88,8 @@ class Client {
   bool WaitReplyCount(const std::string& request_id, int n, Clock::time_point deadline);
 
   /// The newest revision of `plan_id` above `revision` (>= 0), waiting until `deadline`.
-  /// Revisions are kept for the 8 plan ids revised last (the plan being followed stays).
+  /// Revisions are kept for the 8 plan ids revised last (the plan being followed stays while
+  /// fewer than 8 others are revised after it).
   std::optional<dds::PlanMessage> WaitRevision(const std::string& plan_id, int revision,
                                                Clock::time_point deadline);
   /// After reporting an error above the threshold at `step`: waits until `deadline` for

@@ -27,8 +27,8 @@ struct ServerConfig {
   std::size_t cache_entries = 1024;    ///< answered requests kept for idempotent retries
   std::size_t cache_bytes = 64u << 20;
   /// Heap touched once at start by the solver pool's threads, in their malloc arenas
-  /// (runtime/heap.hpp): the reply cache and the plan store fill up on resident pages (a
-  /// first touch costs ~12 us a page here). 0 = none.
+  /// (runtime/heap.hpp): the replies they make, which the reply cache keeps, land on
+  /// resident pages (a first touch costs ~12 us a page here). 0 = none.
   std::size_t heap_reserve_bytes = 64u << 20;
   MonitorConfig monitor;
   bool monitor_only = false;       ///< no request service: only the replanning monitor

@@ -82,7 +82,6 @@ int main(int argc, char** argv) {
   }
   // Before any thread starts (runtime/heap.hpp): plans are freed and made anew.
   tlqr::runtime::KeepFreedMemory();
-  c.pool.heap_reserve_bytes = c.heap_reserve_bytes;
   if (worker) return RunWorker(worker_fd, c.pool.planner);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);

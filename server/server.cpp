@@ -85,8 +85,13 @@ struct Server::Impl {
   std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
       ignored_total{0}, dropped_total{0};
 
+  static ServerConfig WithPoolReserve(ServerConfig c) {
+    c.pool.heap_reserve_bytes = c.heap_reserve_bytes;
+    return c;
+  }
+
   explicit Impl(ServerConfig c)
-      : config(std::move(c)),
+      : config(WithPoolReserve(std::move(c))),
         pool(std::make_unique<WorkerPool>(config.pool)),
         participant(config.dds),
         request_topic(participant), plan_topic(participant), status_topic(participant),

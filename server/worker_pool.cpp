@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "runtime/heap.hpp"
@@ -17,7 +18,10 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
     procs.push_back(std::make_unique<WorkerProcess>(config_.exe, WorkerArgs(config_.planner)));
   }
   const int fast = config_.fast_threads < 0 ? config_.workers : config_.fast_threads;
-  const std::size_t reserve = config_.heap_reserve_bytes / static_cast<std::size_t>(config_.workers + fast);
+  // At most 48 MiB a thread: a glibc thread heap is 64 MiB, and memory beyond it goes to
+  // another heap that freeing can unmap whatever the trim threshold.
+  const std::size_t reserve = std::min<std::size_t>(
+      config_.heap_reserve_bytes / static_cast<std::size_t>(config_.workers + fast), std::size_t{48} << 20);
   for (int i = 0; i < config_.workers; ++i) {
     threads_.emplace_back([this, reserve, p = std::shared_ptr<WorkerProcess>(std::move(procs[i]))] {
       runtime::ReserveHeap(reserve);

@@ -19,7 +19,8 @@ class Qos {
  public:
   Qos();
 
-  /// Reliable; a writer blocks up to `max_blocking` when its history is full.
+  /// Reliable; a writer blocks up to `max_blocking` when its history is full or, keeping
+  /// all, when its unacknowledged data passes Cyclone's WhcHigh (500 kB by default).
   Qos& Reliable(std::chrono::milliseconds max_blocking = std::chrono::milliseconds(1000));
   Qos& BestEffort();
   Qos& Volatile();
@@ -32,7 +33,7 @@ class Qos {
   /// Automatic liveliness with this lease (how fast a dead peer is noticed).
   Qos& Lease(std::chrono::milliseconds lease);
   /// What a transient-local writer keeps for late joiners once every reader acknowledged
-  /// it: the last `depth` samples per instance (the history above bounds the unacknowledged).
+  /// it: the last `depth` samples per instance (the unacknowledged are kept by the history).
   Qos& DurabilityHistory(int depth);
   /// A reader that does not receive what writers of its own participant write.
   Qos& IgnoreOwnParticipant();

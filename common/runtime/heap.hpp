@@ -15,9 +15,13 @@ namespace tlqr::runtime {
 
 /// Keeps freed memory in the process: no trimming, no mmap below 16 MB. The price: the
 /// process keeps its peak heap. Call at the top of main(), before any thread is started.
+/// (The Ipopt backend sets a policy of the same kind for MUMPS when its first optimizer is
+/// made, ipopt_optimizer.cpp: trimming above 256 MB, mmap from 32 MB; either keeps plans
+/// resident.)
 void KeepFreedMemory();
 
 /// Touches `bytes` of heap in the calling thread's malloc arena once and frees them, so that
+/// (while the thread keeps that arena: glibc gives threads their own up to 8 per core)
 /// this thread's allocations can grow that far (a cache filling up, say) on pages already
 /// resident (after KeepFreedMemory; ~6 us a page here). Returns the bytes reserved.
 std::size_t ReserveHeap(std::size_t bytes);

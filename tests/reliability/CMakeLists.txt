@@ -22,7 +22,7 @@ add_executable(hostile_test hostile_test.cpp)
 target_link_libraries(hostile_test PRIVATE tlqr_reliability_support GTest::gtest tlqr_warnings)
 add_test(NAME reliability.hostile_input COMMAND hostile_test)
 set_tests_properties(reliability.hostile_input PROPERTIES
-  LABELS reliability TIMEOUT 300
+  LABELS reliability TIMEOUT 300 RESOURCE_LOCK dds_domain_171  # dds_test's domain too
   ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_DOMAIN=171;TLQR_LOG_DIR=${rel_logs}")
 
 # The load generator (bench/load_gen.cpp; built here with the reliability support library).

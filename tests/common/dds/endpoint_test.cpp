@@ -240,7 +240,7 @@ TEST_F(Endpoint, PlanWriterReleasesPlansAsTheyAreAcknowledged) {
   };
   auto heap = [] {
     const struct mallinfo2 i = mallinfo2();
-    return i.uordblks + i.hblkhd;  // in use: heap chunks and mmapped ones
+    return i.uordblks + i.hblkhd;  // in use in every arena: heap chunks and mmapped ones
   };
   auto faults = [] {
     rusage u{};
