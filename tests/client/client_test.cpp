@@ -97,12 +97,18 @@ TEST(Client, ResendsAreAtMostAboutASecondApartWhateverTheTimeout) {
   EXPECT_LT(Clock::now() - t0, 20s);
 }
 
-TEST(Client, ReplyBookkeepingIsBoundedAndForgetsTheOldestFirst) {
-  dds::Participant p({kDomain, ""});
-  Client c(p);
-  dds::Topic<tlqr_idl_Plan> topic(p);
-  dds::Writer<tlqr_idl_Plan> writer(p, topic, dds::qos::PlanWriter());
-  ASSERT_TRUE(writer.WaitForReaders(1, 10s));
+// A client and a plan writer in one participant: plans written here reach the client as a
+// server's would.
+class ClientWithPlanWriter : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(writer.WaitForReaders(1, 10s)); }
+  dds::Participant p{{kDomain, ""}};
+  Client c{p};
+  dds::Topic<tlqr_idl_Plan> topic{p};
+  dds::Writer<tlqr_idl_Plan> writer{p, topic, dds::qos::PlanWriter()};
+};
+
+TEST_F(ClientWithPlanWriter, ReplyBookkeepingIsBoundedAndForgetsTheOldestFirst) {
   // Ids in descending order, so that key order and arrival order disagree.
   const int n = 4096 + 200;
   auto id = [](int i) { return "r-" + std::to_string(100000 - i); };
@@ -126,12 +132,7 @@ TEST(Client, ReplyBookkeepingIsBoundedAndForgetsTheOldestFirst) {
 
 // Revisions are kept for the 8 plan ids revised last (client.cpp kMaxFollowed): the plan a
 // client follows stays however many other plans are revised; an old plan nobody revises goes.
-TEST(Client, RevisionsAreKeptForTheRecentlyRevisedPlansOnly) {
-  dds::Participant p({kDomain, ""});
-  Client c(p);
-  dds::Topic<tlqr_idl_Plan> topic(p);
-  dds::Writer<tlqr_idl_Plan> writer(p, topic, dds::qos::PlanWriter());
-  ASSERT_TRUE(writer.WaitForReaders(1, 10s));
+TEST_F(ClientWithPlanWriter, RevisionsAreKeptForTheRecentlyRevisedPlansOnly) {
   auto write = [&](const std::string& plan_id, int revision) {
     dds::PlanMessage m;
     m.client_id = c.id();
