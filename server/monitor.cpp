@@ -58,8 +58,10 @@ struct ReplanMonitor::Impl {
   dds::GuardCondition stop;
   dds::WaitSet waitset;
 
+  using Shared = std::shared_ptr<const dds::PlanMessage>;
   struct Track {
-    dds::PlanMessage current;
+    Shared current;  // the plan followed (shared with the server's reply: no copy); null
+                     // until one passes the fence
     bool in_flight = false;
     Clock::time_point quiet_until{};
     std::deque<std::pair<std::string, int>> seen;  ///< recent (plan id, revision), newest last
@@ -98,7 +100,7 @@ struct ReplanMonitor::Impl {
           batch.emplace_back(dds::ToTrackingReport(s), reports.WriterParticipant(info.publication_handle));
         });
         plans.Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
-          OnPlan(dds::ToPlanMessage(s));
+          OnPlan(std::make_shared<const dds::PlanMessage>(dds::ToPlanMessage(s)));
         });
         for (const auto& [r, sender] : batch) OnReport(r, sender);
       } catch (const std::exception& e) {
@@ -107,7 +109,8 @@ struct ReplanMonitor::Impl {
     }
   }
 
-  void OnPlan(const dds::PlanMessage& m) {
+  void OnPlan(const Shared& shared) {
+    const dds::PlanMessage& m = *shared;
     if (!m.plan.ok()) return;
     std::lock_guard lock(mutex);
     auto [it, inserted] = tracks.try_emplace(m.client_id);
@@ -120,12 +123,12 @@ struct ReplanMonitor::Impl {
                    m.plan.revision, m.client_id, m.target_epoch);
       return;
     }
-    if (!inserted && t.current.plan.plan_id == m.plan.plan_id) {
+    if (t.current && t.current->plan.plan_id == m.plan.plan_id) {
       // The plan followed: a newer revision, or the copy of this revision that every monitor
       // picks (a republished reply at a higher epoch; of two monitors' revisions, one).
-      if (!dds::Supersedes(m, t.current)) return;
-      if (m.plan.revision == t.current.plan.revision) {
-        t.current = m;
+      if (!dds::Supersedes(m, *t.current)) return;
+      if (m.plan.revision == t.current->plan.revision) {
+        t.current = shared;
         return;
       }
     }
@@ -136,7 +139,7 @@ struct ReplanMonitor::Impl {
     }
     t.seen.emplace_back(m.plan.plan_id, m.plan.revision);
     if (t.seen.size() > kSeenPlans) t.seen.pop_front();
-    t.current = m;
+    t.current = shared;
   }
 
   // The reported error against the plan's threshold, or with replan_metric "mahalanobis"
@@ -171,9 +174,11 @@ struct ReplanMonitor::Impl {
       if (it == tracks.end()) return;
       Track& t = it->second;
       t.active = Clock::now();
-      const Plan& p = t.current.plan;
+      if (!t.current) return;
+      const dds::PlanMessage& current = *t.current;
+      const Plan& p = current.plan;
       if (r.plan_id != p.plan_id || r.revision != p.revision) return;
-      if (!t.current.requester.empty() && sender != t.current.requester) {
+      if (!current.requester.empty() && sender != current.requester) {
         if (owner.foreign_reports_++ % 1000 == 0) {
           spdlog::warn("monitor: dropped a tracking report under client id '{}' from participant "
                        "{}, which did not request its plan ({} such reports so far)",
@@ -181,19 +186,19 @@ struct ReplanMonitor::Impl {
         }
         return;
       }
-      if (owns && !owns(t.current)) {  // another live server follows this client
+      if (owns && !owns(current)) {  // another live server follows this client
         spdlog::trace("report {} step {}: not ours", r.client_id, r.step);
         return;
       }
-      double measure = r.error, threshold = t.current.replan_threshold;
-      if (!Measure(t.current, r, &measure, &threshold) || !(measure > threshold)) return;
+      double measure = r.error, threshold = current.replan_threshold;
+      if (!Measure(current, r, &measure, &threshold) || !(measure > threshold)) return;
       event = {r.client_id, p.plan_id, dds::ReplanEventKind::kSkipped, p.revision,
                p.revision, r.step, measure, threshold, "", Status::kOk, ""};
       if (t.in_flight) {
         event.reason = "a replan is in flight";
       } else if (Clock::now() < t.quiet_until) {
         event.reason = "cool-down";
-      } else if (!(request = ReplanRequest(t.current, r, config.replan_deadline))) {
+      } else if (!(request = ReplanRequest(current, r, config.replan_deadline))) {
         event.reason = "nothing left to plan";
       } else {
         t.in_flight = true;
@@ -217,7 +222,7 @@ struct ReplanMonitor::Impl {
   }
 
   void Finish(dds::ReplanEvent event, Request request, Plan plan) {
-    std::optional<dds::PlanMessage> next;
+    std::shared_ptr<dds::PlanMessage> next;
     {
       std::lock_guard lock(mutex);
       auto it = tracks.find(event.client_id);
@@ -225,25 +230,26 @@ struct ReplanMonitor::Impl {
       Track& t = it->second;
       t.in_flight = false;
       t.quiet_until = Clock::now() + config.cooldown;
-      const Plan& cur = t.current.plan;
-      if (cur.plan_id != event.plan_id || cur.revision != event.from_revision) {
+      const Plan* cur = t.current ? &t.current->plan : nullptr;  // set: a replan needs one
+      if (!cur || cur->plan_id != event.plan_id || cur->revision != event.from_revision) {
         plan = Plan::Failure(Status::kInternalError, "replan superseded by a newer plan");
-      } else if (plan.ok() && owns && !owns(t.current)) {
+      } else if (plan.ok() && owns && !owns(*t.current)) {
         // Ownership moved while this replan was solved (lease boundary): the new owner
         // handles the client's reports now; publishing would give a second revision.
         ++owner.fenced_;
         plan = Plan::Failure(Status::kInternalError, "replan dropped: another server owns the client now");
       } else if (plan.ok()) {
-        plan.plan_id = cur.plan_id;
-        plan.revision = cur.revision + 1;
+        plan.plan_id = cur->plan_id;
+        plan.revision = cur->revision + 1;
         plan.start_step = event.step;
         plan.replan_reason = event.reason;
         plan.trigger_error = event.trigger_error;
         request.warm_start.reset();
-        next = dds::PlanMessage{t.current.client_id, t.current.request_id, std::move(plan),
-                                t.current.replan_threshold, server_id, solves(), std::move(request),
-                                t.current.requester, t.current.target_epoch, server_id};
-        t.current = *next;
+        const dds::PlanMessage& c = *t.current;
+        next = std::make_shared<dds::PlanMessage>(dds::PlanMessage{
+            c.client_id, c.request_id, std::move(plan), c.replan_threshold, server_id, solves(),
+            std::move(request), c.requester, c.target_epoch, server_id});
+        t.current = next;
         t.seen.emplace_back(next->plan.plan_id, next->plan.revision);
         if (t.seen.size() > kSeenPlans) t.seen.pop_front();
         t.written = true;
@@ -314,7 +320,7 @@ std::size_t ReplanMonitor::clients() const {
 
 ReplanMonitor::~ReplanMonitor() { Stop(); }
 
-void ReplanMonitor::Follow(const dds::PlanMessage& plan) { impl_->OnPlan(plan); }
+void ReplanMonitor::Follow(std::shared_ptr<const dds::PlanMessage> plan) { impl_->OnPlan(plan); }
 
 void ReplanMonitor::Stop() {
   if (!impl_->thread.joinable()) return;

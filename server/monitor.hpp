@@ -71,8 +71,9 @@ class ReplanMonitor {
   /// the solver pool before destroying the monitor.
   void Stop();
   /// Follows `plan` now: a plan of this participant (the server's reply), which the
-  /// monitor's reader does not receive (it reads other participants' plans only).
-  void Follow(const dds::PlanMessage& plan);
+  /// monitor's reader does not receive (it reads other participants' plans only). Shared,
+  /// not copied: the reply is written right after.
+  void Follow(std::shared_ptr<const dds::PlanMessage> plan);
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.
   std::uint64_t foreign_reports() const { return foreign_reports_.load(); }

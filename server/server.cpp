@@ -213,7 +213,7 @@ struct Server::Impl {
     }
     // The in-process monitor learns the plan before the client can report on it (over the
     // plan topic a fast client's first report could overtake it and be ignored).
-    if (monitor) monitor->Follow(*reply);
+    if (monitor) monitor->Follow(reply);
     Publish(reply);
   }
 
