@@ -2,7 +2,6 @@
 
 #include "dds/error.hpp"
 
-#include <algorithm>
 
 namespace tlqr::dds {
 

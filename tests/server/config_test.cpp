@@ -21,7 +21,7 @@ std::string WriteTemp(const std::string& text) {
 
 TEST(Config, FileOverridesDefaults) {
   const std::string path = WriteTemp(
-      "[dds]\ndomain = 12\n[server]\nworkers = 3\nqueue_capacity = 5\n"
+      "[dds]\ndomain = 12\n[server]\nworkers = 3\nqueue_capacity = 5\nheap_reserve_bytes = 0\n"
       "[planner]\ntolerance = 1e-7\n[monitor]\nenabled = false\ncooldown_ms = 50\n");
   ServerConfig c;
   LoadConfigFile(path, c);
@@ -29,6 +29,7 @@ TEST(Config, FileOverridesDefaults) {
   EXPECT_EQ(c.dds.domain, 12);
   EXPECT_EQ(c.pool.workers, 3);
   EXPECT_EQ(c.pool.queue_capacity, 5);
+  EXPECT_EQ(c.heap_reserve_bytes, 0u) << "0 turns the start-up reservation off";
   EXPECT_DOUBLE_EQ(c.pool.planner.tolerance, 1e-7);
   EXPECT_FALSE(c.monitor.enabled);
   EXPECT_EQ(c.monitor.cooldown.count(), 50);
@@ -59,10 +60,24 @@ TEST(Config, WrongTypeIsNamed) {
   std::remove(path.c_str());
 }
 
+TEST(Config, NegativeHeapReserveIsNamed) {
+  const std::string path = WriteTemp("[server]\nheap_reserve_bytes = -1\n");
+  ServerConfig c;
+  try {
+    LoadConfigFile(path, c);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server.heap_reserve_bytes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("non-negative"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 TEST(Config, TheShippedExampleLoads) {
   ServerConfig c;
   EXPECT_NO_THROW(LoadConfigFile(TLQR_SERVER_EXAMPLE_TOML, c));
   EXPECT_EQ(c.pool.queue_capacity, 64);
+  EXPECT_EQ(c.heap_reserve_bytes, std::size_t{64} << 20);
 }
 
 }  // namespace
