@@ -4,6 +4,7 @@
 // against a pong process. Starts its own tlqr_server and pong (and stops only those).
 //
 //   service_bench [--domain 199] [--workers 2] [--k20 200] [--k1000 20] [--seconds 3]
+//                 [--server-arg=--solver-nice=0 ...]   (A/B runs of a server setting)
 //
 // DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
 #include <CLI/CLI.hpp>
@@ -189,6 +190,7 @@ int main(int argc, char** argv) {
   double seconds = 3;
   bool pong = false;
   std::string server = TLQR_SERVER_EXE;
+  std::vector<std::string> server_extra;
   CLI::App app{"service_bench: DDS service latency, throughput, replan reaction"};
   app.add_option("--domain", domain.domain, "DDS domain id");
   app.add_option("--dds-config", domain.config_file, "Cyclone DDS XML");
@@ -198,6 +200,7 @@ int main(int argc, char** argv) {
   app.add_option("--replans", replans, "replans measured");
   app.add_option("--seconds", seconds, "per throughput point");
   app.add_option("--server", server, "tlqr_server binary");
+  app.add_option("--server-arg", server_extra, "extra tlqr_server argument (repeatable)");
   app.add_flag("--pong", pong)->group("");
   CLI11_PARSE(app, argc, argv);
   if (pong) return RunPong(domain);
@@ -207,6 +210,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> sargs{server, "--workers", std::to_string(workers), "--replan-cooldown-ms", "0",
                                    "--log-level", "warn"};
     sargs.insert(sargs.end(), dds_args.begin(), dds_args.end());
+    sargs.insert(sargs.end(), server_extra.begin(), server_extra.end());
     testing::Process srv(sargs, "/tmp/service_bench_server.log");
     std::vector<std::string> pargs{"/proc/self/exe", "--pong"};
     pargs.insert(pargs.end(), dds_args.begin(), dds_args.end());

@@ -50,9 +50,10 @@ target_include_directories(tlqr_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tlqr_json PUBLIC tlqr_types nlohmann_json::nlohmann_json
                       PRIVATE tlqr_warnings)
 
-# The programs' process-wide settings (heap policy). libc only.
+# The programs' process-wide settings (heap policy, thread priorities). libc only.
 add_library(tlqr_runtime STATIC
   runtime/heap.cpp
+  runtime/priority.cpp
 )
 target_include_directories(tlqr_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tlqr_runtime PRIVATE tlqr_warnings)

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <toml++/toml.h>
 
+#include "runtime/priority.hpp"
+
 namespace tlqr::server {
 
 namespace {
@@ -99,6 +101,11 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.Get("cache_entries", c.cache_entries);
     s.Get("cache_bytes", c.cache_bytes);
     s.Get("heap_reserve_bytes", c.heap_reserve_bytes);
+    s.Get("solver_nice", c.pool.solver_nice);
+    if (c.pool.solver_nice > runtime::kMaxNice) {
+      throw std::runtime_error(path + ": server.solver_nice: must be from 0 to 19 (how much nicer "
+                               "solver threads run than the DDS threads)");
+    }
     s.Get("log_level", c.log_level);
     s.GetMs("status_period_ms", c.status_period);
     s.GetMs("lease_ms", c.lease);

@@ -9,6 +9,7 @@
 
 #include "config.hpp"
 #include "runtime/heap.hpp"
+#include "runtime/priority.hpp"
 #include "server.hpp"
 #include "signals.hpp"
 #include "worker.hpp"
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
   app.add_option("--cache-entries", c.cache_entries, "answered requests kept for retries");
   app.add_option("--heap-reserve-bytes", c.heap_reserve_bytes,
                  "heap touched once at start, so that caches fill on resident pages (0 = none)");
+  app.add_option("--solver-nice", c.pool.solver_nice,
+                 "how much nicer solver threads and workers run than the DDS threads (0..19)")
+      ->check(CLI::Range(0, tlqr::runtime::kMaxNice));
   app.add_flag("--no-monitor", no_monitor, "do not run the replanning monitor here");
   app.add_flag("--monitor-only", c.monitor_only, "run only the replanning monitor");
   app.add_option("--replan-threshold", c.monitor.default_threshold, "default replan threshold");
@@ -82,7 +86,7 @@ int main(int argc, char** argv) {
   }
   // Before any thread starts (runtime/heap.hpp): plans are freed and made anew.
   tlqr::runtime::KeepFreedMemory();
-  if (worker) return RunWorker(worker_fd, c.pool.planner);
+  if (worker) return RunWorker(worker_fd, c.pool.planner, c.pool.solver_nice);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);
   c.lease = std::chrono::milliseconds(lease_ms);

@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <system_error>
 
+#include "runtime/priority.hpp"
+
 extern char** environ;
 
 namespace tlqr::server {
@@ -23,16 +25,16 @@ constexpr int kWorkerFd = 3;
 void ThrowErrno(const char* what) { throw std::system_error(errno, std::generic_category(), what); }
 }  // namespace
 
-std::vector<std::string> WorkerArgs(const PlannerConfig& config) {
+std::vector<std::string> WorkerArgs(const PlannerConfig& config, int solver_nice) {
   char tolerance[32];
   std::snprintf(tolerance, sizeof tolerance, "%.17g", config.tolerance);  // exact round trip
   return {"--worker", "--worker-fd", std::to_string(kWorkerFd),
           "--auto-solver", config.auto_solver,
           "--max-iterations", std::to_string(config.max_iterations),
-          "--tolerance", tolerance};
+          "--tolerance", tolerance, "--solver-nice", std::to_string(solver_nice)};
 }
 
-int RunWorker(int fd, const PlannerConfig& config) {
+int RunWorker(int fd, const PlannerConfig& config, int solver_nice) {
   // The front owns our lifetime: die with it, ignore terminal signals (it drains first).
   prctl(PR_SET_PDEATHSIG, SIGKILL);
   signal(SIGINT, SIG_IGN);
@@ -45,6 +47,7 @@ int RunWorker(int fd, const PlannerConfig& config) {
   // A worker restarted after the front joined DDS inherits its sockets: drop everything but
   // stdio and our socket.
   if (fd == kWorkerFd) close_range(kWorkerFd + 1, ~0u, 0);
+  runtime::LowerThreadPriority(solver_nice);  // before any thread of the solver starts
   PlannerConfig one_thread = config;
   one_thread.solver_threads = 1;  // one solve per worker process; the pool gives the parallelism
   Planner planner(one_thread);

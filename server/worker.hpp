@@ -16,12 +16,12 @@
 
 namespace tlqr::server {
 
-/// The worker side: reads jobs from `fd` until it is closed, answers each with a plan.
-/// Returns the process exit status.
-int RunWorker(int fd, const PlannerConfig& config);
+/// The worker side: reads jobs from `fd` until it is closed, answers each with a plan, at
+/// `solver_nice` above the nice value it was started with. Returns the process exit status.
+int RunWorker(int fd, const PlannerConfig& config, int solver_nice = 0);
 
 /// Command-line flags that make the server binary a worker with this planner config.
-std::vector<std::string> WorkerArgs(const PlannerConfig& config);
+std::vector<std::string> WorkerArgs(const PlannerConfig& config, int solver_nice = 0);
 
 /// The front's handle to one worker process (spawned on construction, restarted on demand).
 class WorkerProcess {

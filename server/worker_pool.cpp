@@ -6,16 +6,22 @@
 #include <memory>
 
 #include "runtime/heap.hpp"
+#include "runtime/priority.hpp"
 #include "worker.hpp"
 
 namespace tlqr::server {
 
 WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
+  if (config_.solver_nice < 0 || config_.solver_nice > runtime::kMaxNice) {
+    throw std::invalid_argument("solver_nice: " + std::to_string(config_.solver_nice) +
+                                " is not a nice increment from 0 to 19 (solver threads run at or "
+                                "below the priority of the DDS threads)");
+  }
   if (config_.workers <= 0) config_.workers = std::max(1u, std::thread::hardware_concurrency());
   // Spawn every worker before the first thread runs, so a failure throws here.
   std::vector<std::unique_ptr<WorkerProcess>> procs;
   for (int i = 0; i < config_.workers; ++i) {
-    procs.push_back(std::make_unique<WorkerProcess>(config_.exe, WorkerArgs(config_.planner)));
+    procs.push_back(std::make_unique<WorkerProcess>(config_.exe, WorkerArgs(config_.planner, config_.solver_nice)));
   }
   const int fast = config_.fast_threads < 0 ? config_.workers : config_.fast_threads;
   // At most 48 MiB a thread: a glibc thread heap is 64 MiB, and memory beyond it goes to
@@ -48,12 +54,14 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
   }
   for (int i = 0; i < fast; ++i) {
     fast_threads_.emplace_back([this, reserve] {
+      runtime::LowerThreadPriority(config_.solver_nice);
       runtime::ReserveHeap(reserve);
       FastLoop();
     });
   }
   spdlog::info("worker pool: {} solver processes, {} in-process Riccati threads, queue capacity {}, "
-               "{} MiB of heap reserved per thread", config_.workers, fast, config_.queue_capacity, reserve >> 20);
+               "{} MiB of heap reserved per thread, solvers {} nicer", config_.workers, fast,
+               config_.queue_capacity, reserve >> 20, config_.solver_nice);
 }
 
 WorkerPool::~WorkerPool() {

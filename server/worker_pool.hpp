@@ -33,6 +33,10 @@ struct PoolConfig {
   /// Heap each pool thread touches at its start, in its own malloc arena (runtime/heap.hpp),
   /// shared among them: the plans they make (replies, the cache) land on resident pages.
   std::size_t heap_reserve_bytes = 0;
+  /// How much nicer (0..19) the solver threads and worker processes run than the server's
+  /// other threads (runtime/priority.hpp): a DDS thread woken for a reply or a request is
+  /// not queued behind a solve.
+  int solver_nice = 10;
   PlannerConfig planner;
 };
 

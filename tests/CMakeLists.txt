@@ -37,6 +37,7 @@ tlqr_add_gtest(sim_test
   LIBS tlqr_core)
 tlqr_add_gtest(runtime_test
   SOURCES common/runtime/heap_test.cpp
+          common/runtime/priority_test.cpp
   LIBS tlqr_runtime)
 tlqr_add_gtest(io_test
   SOURCES common/io/json_io_test.cpp

@@ -73,11 +73,26 @@ TEST(Config, NegativeHeapReserveIsNamed) {
   std::remove(path.c_str());
 }
 
+TEST(Config, ASolverNiceOutsideZeroToNineteenIsNamed) {
+  for (const char* value : {"20", "-1"}) {
+    const std::string path = WriteTemp(std::string("[server]\nsolver_nice = ") + value + "\n");
+    ServerConfig c;
+    try {
+      LoadConfigFile(path, c);
+      ADD_FAILURE() << "expected an error for " << value;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("server.solver_nice"), std::string::npos) << e.what();
+    }
+    std::remove(path.c_str());
+  }
+}
+
 TEST(Config, TheShippedExampleLoads) {
   ServerConfig c;
   EXPECT_NO_THROW(LoadConfigFile(TLQR_SERVER_EXAMPLE_TOML, c));
   EXPECT_EQ(c.pool.queue_capacity, 64);
   EXPECT_EQ(c.heap_reserve_bytes, std::size_t{64} << 20);
+  EXPECT_EQ(c.pool.solver_nice, 10);
 }
 
 }  // namespace

@@ -3,8 +3,14 @@
 // one bounded queue for both, deadlines, drain.
 #include <gtest/gtest.h>
 
+#include <dirent.h>
+#include <unistd.h>
+
+#include <fstream>
 #include <future>
 #include <mutex>
+#include <sstream>
+#include <thread>
 
 #include "scenarios.hpp"
 #include "worker_pool.hpp"
@@ -25,6 +31,39 @@ PoolConfig Config(int workers, int fast, int capacity) {
 }
 
 SolveJob Job(Request r, std::chrono::milliseconds budget = 60s) { return {std::move(r), Clock::now() + budget}; }
+
+/// Field 19 (nice) of a /proc stat file: the kernel's own view.
+int NiceIn(const std::string& stat_path) {
+  std::ifstream in(stat_path);
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::string field;
+  for (int i = 3; i <= 19; ++i) fields >> field;
+  return std::stoi(field);
+}
+
+/// Nice values of this process's children started with --worker.
+std::vector<int> WorkerNices() {
+  std::vector<int> out;
+  DIR* proc = opendir("/proc");
+  while (dirent* e = readdir(proc)) {
+    const std::string pid = e->d_name;
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat_in("/proc/" + pid + "/stat");
+    std::string stat((std::istreambuf_iterator<char>(stat_in)), std::istreambuf_iterator<char>());
+    if (stat.empty()) continue;
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+    std::string state, ppid;
+    fields >> state >> ppid;
+    std::ifstream cmd_in("/proc/" + pid + "/cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(cmd_in)), std::istreambuf_iterator<char>());
+    if (ppid == std::to_string(getpid()) && cmdline.find("--worker") != std::string::npos) {
+      out.push_back(NiceIn("/proc/" + pid + "/stat"));
+    }
+  }
+  closedir(proc);
+  return out;
+}
 
 // Submits and waits for the plan.
 Plan SolveVia(WorkerPool& pool, SolveJob job) {
@@ -54,6 +93,46 @@ TEST(WorkerPool, RiccatiAndAutoRequestsAreSolvedInProcessLikeTheOfflinePlanner) 
   }
   EXPECT_EQ(pool.fast_solves(), 2u) << "both solved in this process";
   EXPECT_EQ(pool.solves(), 2u);
+}
+
+TEST(WorkerPool, SolversRunNicerThanTheCallerByTheConfiguredIncrement) {
+  const int base = NiceIn("/proc/self/task/" + std::to_string(gettid()) + "/stat");
+  PoolConfig c = Config(2, 1, 8);
+  c.solver_nice = 7;
+  WorkerPool pool(c);
+  int solver_thread_nice = -100;
+  std::promise<void> done;
+  ASSERT_TRUE(pool.Submit(Job(testing::PaperRequest()), [&](Plan) {  // on the solver thread
+    solver_thread_nice = NiceIn("/proc/self/task/" + std::to_string(gettid()) + "/stat");
+    done.set_value();
+  }));
+  done.get_future().wait();
+  EXPECT_EQ(solver_thread_nice, std::min(19, base + 7));
+  Request ipopt = testing::PaperRequest();
+  ipopt.solver = "ipopt";
+  ASSERT_TRUE(SolveVia(pool, Job(ipopt)).ok());  // a worker has started its planner
+  // Each worker sets its own at its start: the other may still be starting.
+  std::vector<int> workers = WorkerNices();
+  for (const auto until = Clock::now() + 10s;
+       Clock::now() < until && workers != std::vector<int>(2, std::min(19, base + 7));) {
+    std::this_thread::sleep_for(10ms);
+    workers = WorkerNices();
+  }
+  EXPECT_EQ(workers, std::vector<int>(2, std::min(19, base + 7))) << "both worker processes";
+  EXPECT_EQ(NiceIn("/proc/self/task/" + std::to_string(gettid()) + "/stat"), base) << "caller unchanged";
+}
+
+TEST(WorkerPool, ASolverNiceOutsideZeroToNineteenIsRefused) {
+  for (int nice : {-1, 20}) {
+    PoolConfig c = Config(1, 1, 8);
+    c.solver_nice = nice;
+    try {
+      WorkerPool pool(c);
+      ADD_FAILURE() << "expected an error for " << nice;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("solver_nice"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(WorkerPool, IpoptRequestsGoToAWorker) {
