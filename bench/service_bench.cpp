@@ -124,8 +124,9 @@ Latency MeasurePlans(client::Client& c, const Request& r, int n) {
   Latency l;
   for (int i = -2; i < n; ++i) {  // 2 warm-up requests
     const auto t0 = Clock::now();
-    l.last = c.RequestPlan(r);
+    dds::PlanMessage reply = c.RequestPlan(r);
     const double e2e = Ms(Clock::now() - t0).count();
+    l.last = std::move(reply);  // freeing the previous plan is the bench's, not the latency's
     if (!l.last.plan.ok()) throw std::runtime_error("plan failed: " + l.last.plan.message);
     if (i < 0) continue;
     l.e2e.push_back(e2e);

@@ -1,5 +1,6 @@
 #include "client.hpp"
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -47,13 +48,32 @@ bool SameClient(const void* sample, void* id) {
 }
 }  // namespace
 
+namespace {
+/// "<host>-<pid>-", made once per process (two syscalls a request otherwise), and made again
+/// in a forked child, whose ids must not repeat its parent's.
+std::string g_id_base;
+
+void MakeIdBase() {
+  char host[64] = {};
+  gethostname(host, sizeof host - 1);
+  g_id_base = std::string(host) + "-" + std::to_string(getpid()) + "-";
+}
+
+const std::string& IdBase() {
+  static const bool made = [] {
+    MakeIdBase();
+    pthread_atfork(nullptr, nullptr, MakeIdBase);
+    return true;
+  }();
+  (void)made;
+  return g_id_base;
+}
+}  // namespace
+
 std::string NewId(const std::string& prefix) {
   static std::atomic<unsigned> counter{0};
   static const unsigned salt = std::random_device{}();
-  char host[64] = {};
-  gethostname(host, sizeof host - 1);
-  return prefix + host + "-" + std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" +
-         std::to_string(salt % 100000);
+  return prefix + IdBase() + std::to_string(++counter) + "-" + std::to_string(salt % 100000);
 }
 
 int ExitCode(Status status) {
@@ -183,6 +203,9 @@ struct Client::Impl {
   void OnPlan(dds::PlanMessage message) {
     auto m = std::make_shared<const dds::PlanMessage>(std::move(message));
     std::optional<int> stale_against;  // set when m is fenced off: the request's epoch now
+    // Plans m replaces die last, after the waiter is woken: freeing a K=1000 plan (1000
+    // matrices) is ~30 us that the reply's receiver need not wait for.
+    std::vector<Shared> displaced;
     {
       std::lock_guard lock(mutex);
       // Fencing: an answer to a request at a lower target epoch than its latest (a server
@@ -192,7 +215,7 @@ struct Client::Impl {
         ++stale;
         stale_against = fence.Latest(m->request_id)->epoch;
       } else {
-        Accept(m);
+        Accept(m, displaced);
       }
     }
     if (!stale_against) {
@@ -202,14 +225,17 @@ struct Client::Impl {
     }
   }
 
-  /// A plan past the fence (mutex held).
-  void Accept(const Shared& m) {
+  /// A plan past the fence (mutex held); the plans it replaces go to `displaced`.
+  void Accept(const Shared& m, std::vector<Shared>& displaced) {
     {
       if (m->plan.revision == 0) {
         if (++reply_counts[m->request_id] == 1) reply_order.push_back(m->request_id);
         replies.try_emplace(m->request_id, m);
         while (reply_order.size() > kMaxReplies) {  // the oldest answered or abandoned ids
-          replies.erase(reply_order.front());
+          if (auto oldest = replies.find(reply_order.front()); oldest != replies.end()) {
+            displaced.push_back(std::move(oldest->second));
+            replies.erase(oldest);
+          }
           reply_counts.erase(reply_order.front());
           reply_order.pop_front();
         }
@@ -217,6 +243,7 @@ struct Client::Impl {
       if (m->plan.revision > 0) {  // a reply (revision 0) is RequestPlan's, not a revision
         auto [it, inserted] = revisions.try_emplace(m->plan.plan_id);
         if (inserted || m->plan.revision > it->second->plan.revision) {
+          if (!inserted) displaced.push_back(std::move(it->second));
           it->second = m;
           if (!inserted) {
             revision_order.erase(std::find(revision_order.begin(), revision_order.end(), m->plan.plan_id));
@@ -224,13 +251,19 @@ struct Client::Impl {
           revision_order.push_back(m->plan.plan_id);
         }
         while (revision_order.size() > kMaxFollowed) {
-          revisions.erase(revision_order.front());
+          if (auto oldest = revisions.find(revision_order.front()); oldest != revisions.end()) {
+            displaced.push_back(std::move(oldest->second));
+            revisions.erase(oldest);
+          }
           revision_order.pop_front();
         }
       }
       // An older revision of the plan followed (a late copy from another writer) does not
       // replace the latest.
-      if (!latest || dds::Supersedes(*m, *latest)) latest = m;
+      if (!latest || dds::Supersedes(*m, *latest)) {
+        if (latest) displaced.push_back(std::move(latest));
+        latest = m;
+      }
     }
   }
 };

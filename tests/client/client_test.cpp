@@ -4,6 +4,7 @@
 // fencing of stale answers (domain 211).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <functional>
@@ -26,6 +27,34 @@ constexpr int kDomain = 224;
 // The two tests with a FakeServer get domains of their own: ctest runs tests in parallel, and
 // one test's fake server answering the other's requests made the resend test flaky.
 constexpr int kResendDomain = 212, kForgetDomain = 213;
+
+TEST(NewId, IdsNameThisHostAndProcessAndNeverRepeatInAForkedChild) {
+  char host[64] = {};
+  gethostname(host, sizeof host - 1);
+  const std::string mine = std::string(host) + "-" + std::to_string(getpid()) + "-";
+  const std::string a = NewId("r-"), b = NewId("r-");
+  EXPECT_EQ(a.rfind("r-" + mine, 0), 0u) << a;
+  EXPECT_NE(a, b);
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the child's next id, through the pipe
+    const std::string id = NewId("r-");
+    _exit(write(pipe_fds[1], id.data(), id.size()) == static_cast<ssize_t>(id.size()) ? 0 : 1);
+  }
+  close(pipe_fds[1]);
+  char buf[256] = {};
+  const ssize_t n = read(pipe_fds[0], buf, sizeof buf - 1);
+  close(pipe_fds[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_GT(n, 0);
+  const std::string child_id(buf, static_cast<size_t>(n));
+  EXPECT_EQ(child_id.rfind("r-" + std::string(host) + "-" + std::to_string(child) + "-", 0), 0u)
+      << child_id << ": the child's own pid";
+  EXPECT_NE(child_id, NewId("r-")) << "the parent's next id";
+}
 
 /// Answers a request only when its `answer_on`-th copy arrives; records when copies came.
 class FakeServer {
