@@ -83,6 +83,12 @@ class Encoder {
     Raw(static_cast<std::int64_t>(m.cols()));
     out_.append(reinterpret_cast<const char*>(m.data()), sizeof(double) * m.size());
   }
+  void Put(const MatrixSequence& s) {
+    Raw(static_cast<std::uint64_t>(s.size()));
+    Raw(static_cast<std::int64_t>(s.rows()));
+    Raw(static_cast<std::int64_t>(s.cols()));
+    out_.append(reinterpret_cast<const char*>(s.data()), sizeof(double) * s.values());
+  }
   template <class T>
   void Put(const std::vector<T>& v) {
     Raw(static_cast<std::uint64_t>(v.size()));
@@ -141,6 +147,17 @@ class Decoder {
     }
     m.resize(rows, cols);
     std::memcpy(m.data(), Bytes(sizeof(double) * m.size()), sizeof(double) * m.size());
+  }
+  void Get(MatrixSequence& s) {
+    const auto count = Raw<std::uint64_t>();
+    const auto rows = Raw<std::int64_t>(), cols = Raw<std::int64_t>();
+    if (rows < 0 || cols < 0 || rows > (1 << 20) || cols > (1 << 20) ||
+        (rows * cols > 0 && count > Left() / 8 / static_cast<std::uint64_t>(rows * cols))) {
+      throw CodecError("worker frame: bad matrix sequence size");
+    }
+    const std::size_t n = static_cast<std::size_t>(count) * static_cast<std::size_t>(rows * cols);
+    s = MatrixSequence(count, static_cast<int>(rows), static_cast<int>(cols));
+    std::memcpy(s.data(), Bytes(sizeof(double) * n), sizeof(double) * n);  // the frame is unaligned
   }
   template <class T>
   void Get(std::vector<T>& v) {

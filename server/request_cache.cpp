@@ -6,7 +6,7 @@ namespace {
 std::size_t PlanBytes(const dds::PlanMessage& m) {
   const Plan& p = m.plan;
   std::size_t n = p.nominal.states.size() + p.nominal.controls.size();
-  for (const auto& g : p.gains) n += g.size();
+  n += p.gains.values();
   if (p.covariance) n += p.covariance->size() * p.nx * p.nx;
   return 8 * n + 1024;
 }

@@ -18,6 +18,7 @@ endfunction()
 
 tlqr_add_gtest(types_test
   SOURCES common/types/validate_test.cpp
+          common/types/matrix_sequence_test.cpp
   LIBS tlqr_core)
 tlqr_add_gtest(models_test
   SOURCES common/models/model_test.cpp

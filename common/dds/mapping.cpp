@@ -181,6 +181,14 @@ std::vector<Eigen::MatrixXd> ToMatrices(const tlqr_idl_Doubles& seq, int count, 
   return out;
 }
 
+// The same into one block (one copy).
+MatrixSequence ToSequence(const tlqr_idl_Doubles& seq, int count, int rows, int cols, const char* field) {
+  CheckLength(seq, static_cast<size_t>(count) * rows * cols, field);
+  MatrixSequence out;
+  out.AssignRowMajor(static_cast<size_t>(count), rows, cols, seq._buffer);
+  return out;
+}
+
 tlqr_idl_Doubles Stack(const std::vector<Eigen::MatrixXd>& matrices, SampleStorage& storage) {
   std::vector<double> flat;
   for (const auto& m : matrices) {
@@ -264,7 +272,8 @@ PlanSample::PlanSample(const PlanMessage& m) {
   s.cost = p.cost;
   s.states = View(p.nominal.states);  // column-major nx x (K+1): row t = x_t
   s.controls = View(p.nominal.controls);
-  s.gains = Stack(p.gains, storage_);
+  // The schedule's block is the IDL layout: the sample points into it (no copy).
+  s.gains = View(p.gains.data(), p.gains.values());
   s.solver = Str(p.details.solver);
   s.iterations = p.details.iterations;
   s.solve_time_ms = p.details.solve_time_ms;
@@ -318,7 +327,7 @@ PlanMessage ToPlanMessage(const tlqr_idl_Plan& s) {
     p.nominal.controls = ToMatrix(s.controls, p.nu, p.horizon, "controls");
     // A failed solve carries its last iterate but no gain schedule.
     if (s.gains._length > 0 || p.status == Status::kOk)
-      p.gains = ToMatrices(s.gains, p.horizon, p.nu, p.nx, "gains");
+      p.gains = ToSequence(s.gains, p.horizon, p.nu, p.nx, "gains");
   }
   p.details.solver = Text(s.solver);
   p.details.iterations = s.iterations;

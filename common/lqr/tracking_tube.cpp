@@ -10,7 +10,7 @@ namespace tlqr {
 
 ExpectedCost PredictExpectedCost(const PlanningProblem& p, const Trajectory& nominal,
                                  const Linearization& lin,
-                                 const std::vector<Eigen::MatrixXd>& L,
+                                 const MatrixSequence& L,
                                  const std::vector<Eigen::MatrixXd>& Sigma, double cost) {
   const int K = nominal.horizon(), nx = p.nx(), nu = p.nu();
   ExpectedCost e;

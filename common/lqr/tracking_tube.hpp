@@ -36,7 +36,7 @@ struct ExpectedCost {
 ///      with the problem; `cost` is J^p of the nominal.
 ExpectedCost PredictExpectedCost(const PlanningProblem& problem, const Trajectory& nominal,
                                  const Linearization& lin,
-                                 const std::vector<Eigen::MatrixXd>& L,
+                                 const MatrixSequence& L,
                                  const std::vector<Eigen::MatrixXd>& Sigma, double cost);
 
 /// d^2 = e' (Sigma + delta I)^-1 e with delta = regularization * max(tr(Sigma)/n, floor):

@@ -54,8 +54,7 @@ GainSchedule ComputeGains(const Linearization& lin, const Eigen::MatrixXd& Wx,
   return g;
 }
 
-std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin,
-                                               const std::vector<Eigen::MatrixXd>& L,
+std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin, const MatrixSequence& L,
                                                const Eigen::MatrixXd& Sigma_w) {
   const int K = static_cast<int>(lin.A.size());
   std::vector<Eigen::MatrixXd> sigma(K + 1);

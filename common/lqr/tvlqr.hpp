@@ -40,8 +40,7 @@ void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
 
 /// Lemma 1: Sigma_0 = 0, Sigma_{t+1} = D_t Sigma_t D_t' + Sigma_w with D_t = A_t - B_t L_t.
 /// Returns Sigma_0..Sigma_K.
-std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin,
-                                               const std::vector<Eigen::MatrixXd>& L,
+std::vector<Eigen::MatrixXd> PredictCovariance(const Linearization& lin, const MatrixSequence& L,
                                                const Eigen::MatrixXd& Sigma_w);
 
 }  // namespace tlqr

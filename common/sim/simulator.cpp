@@ -22,7 +22,7 @@ Eigen::MatrixXd StandardNormalDraws(int nx, int K, std::uint64_t seed) {
 }
 
 TrackingPolicy::TrackingPolicy(const Trajectory& nominal,
-                               const std::vector<Eigen::MatrixXd>& gains,
+                               const MatrixSequence& gains,
                                const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max)
     : nominal_(nominal), gains_(gains), u_min_(u_min), u_max_(u_max) {}
 

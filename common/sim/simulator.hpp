@@ -22,8 +22,11 @@ Eigen::MatrixXd StandardNormalDraws(int nx, int K, std::uint64_t seed);
 class TrackingPolicy {
  public:
   /// @pre gains.size() == nominal.horizon(), each nu x nx; u_min <= u_max (nu).
-  TrackingPolicy(const Trajectory& nominal, const std::vector<Eigen::MatrixXd>& gains,
+  TrackingPolicy(const Trajectory& nominal, const MatrixSequence& gains,
                  const Eigen::VectorXd& u_min, const Eigen::VectorXd& u_max);
+  /// The policy keeps references: no temporaries.
+  TrackingPolicy(const Trajectory& nominal, MatrixSequence&& gains, const Eigen::VectorXd& u_min,
+                 const Eigen::VectorXd& u_max) = delete;
 
   /// The control at step t (0 <= t < K) for measured state x.
   Eigen::VectorXd Control(int t, const VecRef& x, bool closed_loop = true) const;
@@ -33,7 +36,7 @@ class TrackingPolicy {
 
  private:
   const Trajectory& nominal_;
-  const std::vector<Eigen::MatrixXd>& gains_;
+  const MatrixSequence& gains_;
   Eigen::VectorXd u_min_, u_max_;
 };
 

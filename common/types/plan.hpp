@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "types/matrix_sequence.hpp"
 #include "types/status.hpp"
 
 namespace tlqr {
@@ -41,7 +42,7 @@ struct Plan {
   double dt = 0;
   double cost = 0;  ///< J^p of PROBLEM.md section 2
   Trajectory nominal;
-  std::vector<Eigen::MatrixXd> gains;  ///< K matrices nu x nx: u_t = u^o_t - L_t (x_t - x^o_t)
+  MatrixSequence gains;  ///< K matrices nu x nx: u_t = u^o_t - L_t (x_t - x^o_t)
   SolverDetails details;
   /// Predicted closed-loop error covariance Sigma_0..Sigma_K (nx x nx each), present when
   /// the request gave noise_eps (Lemma 1: Sigma_{t+1} = D_t Sigma_t D_t' + Sigma_w).
