@@ -151,7 +151,7 @@ class Decoder {
   void Get(MatrixSequence& s) {
     const auto count = Raw<std::uint64_t>();
     const auto rows = Raw<std::int64_t>(), cols = Raw<std::int64_t>();
-    if (rows < 0 || cols < 0 || rows > (1 << 20) || cols > (1 << 20) ||
+    if (rows < 0 || cols < 0 || rows > (1 << 20) || cols > (1 << 20) || (rows * cols == 0 && count != 0) ||
         (rows * cols > 0 && count > Left() / 8 / static_cast<std::uint64_t>(rows * cols))) {
       throw CodecError("worker frame: bad matrix sequence size");
     }

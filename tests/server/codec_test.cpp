@@ -1,5 +1,7 @@
 // The front <-> worker wire format (server/codec.hpp).
 #include <gtest/gtest.h>
+
+#include <cstring>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -77,6 +79,32 @@ TEST(Codec, TruncatedOrForeignFramesAreRefused) {
   std::string huge = EncodeRequest(SomeRequest());
   huge[0] = '\xff';  // first field (model) claims an absurd length
   EXPECT_THROW(DecodeRequest(huge), CodecError);
+}
+
+TEST(Codec, AGainScheduleHeaderThatDoesNotFitTheFrameIsRefused) {
+  Plan p = Plan::Failure(Status::kOk, "");
+  p.nx = 3;
+  p.nu = 2;
+  p.horizon = 2;
+  p.gains = {Eigen::MatrixXd::Random(2, 3), Eigen::MatrixXd::Random(2, 3)};
+  const std::string frame = EncodePlan(p);
+  ASSERT_EQ(DecodePlan(frame).gains, p.gains);
+  // The schedule's header: count 2, rows 2, cols 3 (8 bytes each), then its 12 numbers.
+  std::string header(24, '\0');
+  const std::uint64_t count = 2;
+  const std::int64_t rows = 2, cols = 3;
+  std::memcpy(&header[0], &count, 8);
+  std::memcpy(&header[8], &rows, 8);
+  std::memcpy(&header[16], &cols, 8);
+  const size_t at = frame.find(header);
+  ASSERT_NE(at, std::string::npos);
+  std::string more = frame, empty_rows = frame;
+  const std::uint64_t absurd = std::uint64_t{1} << 40;
+  std::memcpy(&more[at], &absurd, 8);  // more matrices than the frame holds
+  EXPECT_THROW(DecodePlan(more), CodecError);
+  const std::int64_t zero = 0;
+  std::memcpy(&empty_rows[at + 8], &zero, 8);  // 2 matrices of 0 x 3
+  EXPECT_THROW(DecodePlan(empty_rows), CodecError);
 }
 
 TEST(Codec, FramesCrossASocketPair) {
