@@ -109,7 +109,7 @@ struct Client::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable changed;
-  // Received plans are shared between these (a K=1000 plan is ~100 kB in 1000 matrices).
+  // Received plans are shared between these (a K=1000 plan is ~100 kB).
   using Shared = std::shared_ptr<const dds::PlanMessage>;
   std::map<std::string, Shared> replies;  // first reply per request id
   std::map<std::string, int> reply_counts;
@@ -203,8 +203,8 @@ struct Client::Impl {
   void OnPlan(dds::PlanMessage message) {
     auto m = std::make_shared<const dds::PlanMessage>(std::move(message));
     std::optional<int> stale_against;  // set when m is fenced off: the request's epoch now
-    // Plans m replaces die last, after the waiter is woken: freeing a K=1000 plan (1000
-    // matrices) is ~30 us that the reply's receiver need not wait for.
+    // Plans m replaces die last, after the waiter is woken: the reply's receiver need not
+    // wait for their memory to be freed (~30 us for a K=1000 plan of separate gain matrices).
     std::vector<Shared> displaced;
     {
       std::lock_guard lock(mutex);
