@@ -207,15 +207,19 @@ void CheckBoundsAndStart(Checker& c, const Request& r, const ModelShape& m) {
   const Numbers x_min = r.bounds.x_min.value_or(Numbers(m.nx, -INFINITY));
   const Numbers x_max = r.bounds.x_max.value_or(Numbers(m.nx, INFINITY));
   if (!CheckBoxes(c, "x_min", "x_max", x_min, x_max, m.nx, true)) return;
-  for (int i = 0; i < m.nx && static_cast<int>(r.start.size()) == m.nx; ++i) {
-    if (r.start[i] < x_min[i] || r.start[i] > x_max[i]) {
+  // A start or goal of the wrong size was already reported (Validate checks them first);
+  // its entries are only read when it has nx of them.
+  const bool start_sized = static_cast<int>(r.start.size()) == m.nx;
+  const bool goal_sized = static_cast<int>(r.goal.size()) == m.nx;
+  for (int i = 0; i < m.nx; ++i) {
+    if (start_sized && (r.start[i] < x_min[i] || r.start[i] > x_max[i])) {
       c.Fail("start[" + std::to_string(i) + "]",
              "is outside the state bounds [" + Checker::Str(x_min[i]) + ", " +
                  Checker::Str(x_max[i]) + "]",
              "move the start inside bounds.x_min..x_max");
       return;
     }
-    if (r.terminal_equality && (r.goal[i] < x_min[i] || r.goal[i] > x_max[i])) {
+    if (goal_sized && r.terminal_equality && (r.goal[i] < x_min[i] || r.goal[i] > x_max[i])) {
       c.Fail("goal[" + std::to_string(i) + "]",
              "is outside the state bounds but terminal_equality demands reaching it",
              "move the goal inside the bounds or set terminal_equality to false");

@@ -42,6 +42,12 @@ const Rule kRules[] = {
     {"XBoundsInverted", [](Request& r) { r.bounds.x_min = Numbers{-5, 5, -5}; r.bounds.x_max = Numbers{5, -5, 5}; }, "bounds.x_min[1]", "min <= max"},
     {"XBoundNaN", [](Request& r) { r.bounds.x_min = Numbers{kNaN, -5, -5}; }, "bounds.x_min[0]", "finite"},
     {"StartOutsideStateBounds", [](Request& r) { r.bounds.x_min = Numbers{-1, -5, -5}; }, "start[0]", "inside bounds"},
+    // The fuzzer's finding (tests/fuzz/corpus/goal_short_bounds.json): a goal shorter than
+    // nx beside state bounds and terminal_equality was read past its end. An empty goal has
+    // no storage at all (move-assigned, so no old capacity), so reading it crashes without a
+    // sanitizer too.
+    {"GoalEmptyWithStateBoundsAndTerminalEquality", [](Request& r) { r.goal = Numbers(); r.bounds.x_min = Numbers{-7, -1, -3.2}; r.bounds.x_max = Numbers{2, 1, 3.2}; r.terminal_equality = true; }, "goal", "exactly 3"},
+    {"StartEmptyWithStateBounds", [](Request& r) { r.start = Numbers(); r.bounds.x_min = Numbers{-7, -1, -3.2}; }, "start", "exactly 3"},
     {"GoalOutsideBoundsWithTerminalEquality", [](Request& r) { r.bounds.x_max = Numbers{-0.8, 5, 5}; r.terminal_equality = true; }, "goal[0]", "terminal_equality"},
     {"QWrongSize", [](Request& r) { r.weights.Q = Numbers{1, 2}; }, "weights.Q", "3 (a diagonal) or 9"},
     {"QNotSymmetric", [](Request& r) { r.weights.Q = Numbers{1, 0.5, 0, 0, 1, 0, 0, 0, 1}; }, "weights.Q", "symmetric"},
