@@ -19,13 +19,17 @@ Linearization Linearize(const Model& model, double dt, const Trajectory& nominal
 void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
                       const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK, GainSchedule& out) {
   const int K = static_cast<int>(lin.A.size());
-  out.L.resize(K);
-  out.P.resize(K + 1);
-  out.P[K] = PK;
   const int nx = static_cast<int>(Wx.rows()), nu = static_cast<int>(Wu.rows());
+  auto sized = [](const MatrixSequence& s, int count, int rows, int cols) {
+    return static_cast<int>(s.size()) == count && (count == 0 || (s.rows() == rows && s.cols() == cols));
+  };
+  if (!sized(out.L, K, nu, nx)) out.L = MatrixSequence(K, nu, nx);
+  if (!sized(out.P, K + 1, nx, nx)) out.P = MatrixSequence(K + 1, nx, nx);
+  out.P[K] = PK;
   Eigen::LLT<Eigen::MatrixXd> llt(nu);
   // Workspaces outside the loop: no allocation per step.
-  Eigen::MatrixXd PB(nx, nu), S(nu, nu), PtA(nu, nx), closed(nx, nx), AtP(nx, nx), next(nx, nx);
+  Eigen::MatrixXd PB(nx, nu), S(nu, nu), PtA(nu, nx), Lt(nu, nx), closed(nx, nx), AtP(nx, nx),
+      next(nx, nx);
   for (int t = K - 1; t >= 0; --t) {
     const Eigen::MatrixXd& A = lin.A[t];
     const Eigen::MatrixXd& B = lin.B[t];
@@ -37,9 +41,10 @@ void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
       throw std::invalid_argument("Wu + B'PB is not positive definite at step " +
                                   std::to_string(t) + "; make Wu positive definite");
     PtA.noalias() = PB.transpose() * A;
-    out.L[t] = llt.solve(PtA);
+    Lt = llt.solve(PtA);
+    out.L[t] = Lt;
     closed = A;
-    closed.noalias() -= B * out.L[t];
+    closed.noalias() -= B * Lt;
     AtP.noalias() = A.transpose() * out.P[t + 1];
     next = Wx;
     next.noalias() += AtP * closed;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "optimizer/problem.hpp"
+#include "types/matrix_sequence.hpp"
 #include "types/plan.hpp"
 
 namespace tlqr {
@@ -20,9 +21,11 @@ struct Linearization {
 /// @pre nominal has K+1 states and K controls of the model's dimensions.
 Linearization Linearize(const Model& model, double dt, const Trajectory& nominal);
 
+/// Each sequence is one block (types/matrix_sequence.hpp): L is the plan's gain schedule as
+/// it is sent, with no per-step allocation or copy.
 struct GainSchedule {
-  std::vector<Eigen::MatrixXd> L;  ///< K gains nu x nx: u_t = u^o_t - L_t (x_t - x^o_t)
-  std::vector<Eigen::MatrixXd> P;  ///< K+1 cost-to-go matrices, P_K = PK
+  MatrixSequence L;  ///< K gains nu x nx: u_t = u^o_t - L_t (x_t - x^o_t)
+  MatrixSequence P;  ///< K+1 cost-to-go matrices nx x nx, P_K = PK
 };
 
 /// Backward Riccati recursion, for t = K-1..0:
@@ -33,8 +36,8 @@ struct GainSchedule {
 GainSchedule ComputeGains(const Linearization& lin, const Eigen::MatrixXd& Wx,
                           const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK);
 
-/// The same recursion into caller-owned storage (sized K and K+1): no allocation once the
-/// vectors hold matrices of the right size.
+/// The same recursion into caller-owned storage: no allocation once `out` holds K gains and
+/// K+1 cost-to-go matrices of the right size (it is resized otherwise).
 void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
                       const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK, GainSchedule& out);
 

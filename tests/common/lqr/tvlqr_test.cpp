@@ -110,6 +110,45 @@ TEST(TvLqr, NonPositiveDefiniteWuThrows) {
                std::invalid_argument);
 }
 
+Linearization RandomLinearization(int n, int m, int K, unsigned seed) {
+  std::srand(seed);
+  Linearization lin;
+  for (int t = 0; t < K; ++t) {
+    lin.A.push_back(Eigen::MatrixXd::Identity(n, n) + 0.3 * Eigen::MatrixXd::Random(n, n));
+    lin.B.push_back(Eigen::MatrixXd::Random(n, m));
+  }
+  return lin;
+}
+
+TEST(TvLqr, ComputeGainsIntoReusesStorageOfTheRightSizeAndResizesOtherwise) {
+  const int n = 3, m = 2;
+  const Eigen::MatrixXd Wx = Eigen::Vector3d(1, 0.5, 2).asDiagonal();
+  const Eigen::MatrixXd Wu = Eigen::Vector2d(0.8, 1.1).asDiagonal();
+  GainSchedule out;
+  ComputeGainsInto(RandomLinearization(n, m, 8, 1), Wx, Wu, Wx, out);
+  const double* L_block = out.L.data();
+  const double* P_block = out.P.data();
+  // Same sizes, other matrices: the same blocks, and the numbers of a fresh computation
+  // (whose step-by-step truth is the dense solve above).
+  const Linearization other = RandomLinearization(n, m, 8, 2);
+  ComputeGainsInto(other, Wx, Wu, Wx, out);
+  EXPECT_EQ(out.L.data(), L_block);
+  EXPECT_EQ(out.P.data(), P_block);
+  const GainSchedule fresh = ComputeGains(other, Wx, Wu, Wx);
+  ASSERT_EQ(out.L.size(), 8u);
+  ASSERT_EQ(out.P.size(), 9u);
+  for (int t = 0; t < 8; ++t) EXPECT_EQ(Eigen::MatrixXd(out.L[t]), Eigen::MatrixXd(fresh.L[t])) << t;
+  EXPECT_EQ(Eigen::MatrixXd(out.P[8]), Wx);
+  // Another horizon: resized to K gains nu x nx and K+1 matrices nx x nx.
+  ComputeGainsInto(RandomLinearization(n, m, 5, 3), Wx, Wu, Wx, out);
+  EXPECT_EQ(out.L.size(), 5u);
+  EXPECT_EQ(out.L.rows(), m);
+  EXPECT_EQ(out.L.cols(), n);
+  EXPECT_EQ(out.P.size(), 6u);
+  EXPECT_EQ(out.P.rows(), n);
+  EXPECT_EQ(out.P.cols(), n);
+}
+
 TEST(PredictCovariance, ScalarRecursionClosedForm) {
   // x' = a x - b l x + w: Sigma_{t+1} = d^2 Sigma_t + s2 with d = a - b l; Sigma_t geometric.
   const double a = 1.1, b = 0.5, l = 0.8, s2 = 0.04;
