@@ -11,10 +11,11 @@
 
 namespace tlqr {
 
-/// A_t = df/dx, B_t = df/du at (x^o_t, u^o_t), t = 0..K-1.
+/// A_t = df/dx, B_t = df/du at (x^o_t, u^o_t), t = 0..K-1; each sequence one block
+/// (types/matrix_sequence.hpp): linearizing a K=1000 plan is 2 allocations, not 2000.
 struct Linearization {
-  std::vector<Eigen::MatrixXd> A;  ///< K matrices nx x nx
-  std::vector<Eigen::MatrixXd> B;  ///< K matrices nx x nu
+  MatrixSequence A;  ///< K matrices nx x nx
+  MatrixSequence B;  ///< K matrices nx x nu
 };
 
 /// Linearizes the model along a nominal trajectory.
@@ -36,8 +37,10 @@ struct GainSchedule {
 GainSchedule ComputeGains(const Linearization& lin, const Eigen::MatrixXd& Wx,
                           const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK);
 
-/// The same recursion into caller-owned storage: no allocation once `out` holds K gains and
-/// K+1 cost-to-go matrices of the right size (it is resized otherwise).
+/// The same recursion into caller-owned storage, resized unless it already holds K gains and
+/// K+1 cost-to-go matrices of the right size. For the registered models' dimensions (3x2,
+/// 4x2) the steps use fixed-size matrices and the call allocates nothing; other dimensions
+/// allocate their few workspaces once per call.
 void ComputeGainsInto(const Linearization& lin, const Eigen::MatrixXd& Wx,
                       const Eigen::MatrixXd& Wu, const Eigen::MatrixXd& PK, GainSchedule& out);
 

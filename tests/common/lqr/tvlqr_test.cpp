@@ -50,20 +50,25 @@ TEST(TvLqr, LongHorizonEqualsInfiniteHorizonDare) {
   EXPECT_LT((g.L[0] - L_inf).norm() / L_inf.norm(), 1e-9);
 }
 
-TEST(TvLqr, ShortHorizonEqualsDenseSolveOfTheLqrProblem) {
+// (nx, nu): 3x2 and 4x2 take the fixed-size recursion (the registered models), 5x3 and 2x1
+// the dynamic-size one.
+class TvLqrDense : public ::testing::TestWithParam<std::pair<int, int>> {};
+
+TEST_P(TvLqrDense, ShortHorizonEqualsDenseSolveOfTheLqrProblem) {
   // min sum_{t<K} x'Wx x + u'Wu u + x_K' PK x_K  s.t. x_{t+1} = A_t x_t + B_t u_t, x_0 given,
   // solved densely in u; the feedback u_t = -L_t x_t along the optimum must reproduce it.
-  const int n = 3, m = 2, K = 6;
+  const auto [n, m] = GetParam();
+  const int K = 6;
   std::srand(7);
   Linearization lin;
   for (int t = 0; t < K; ++t) {
     lin.A.push_back(Eigen::MatrixXd::Identity(n, n) + 0.3 * Eigen::MatrixXd::Random(n, n));
     lin.B.push_back(Eigen::MatrixXd::Random(n, m));
   }
-  Eigen::MatrixXd Wx = Eigen::Vector3d(1, 0.5, 2).asDiagonal();
-  Eigen::MatrixXd Wu = Eigen::Vector2d(0.8, 1.1).asDiagonal();
-  Eigen::MatrixXd PK = 3.0 * Eigen::MatrixXd::Identity(n, n);
-  const Eigen::VectorXd x0 = Eigen::Vector3d(0.4, -1.0, 0.7);
+  const Eigen::MatrixXd Wx = (Eigen::VectorXd::Random(n).array().abs() + 0.5).matrix().asDiagonal();
+  const Eigen::MatrixXd Wu = (Eigen::VectorXd::Random(m).array().abs() + 0.5).matrix().asDiagonal();
+  const Eigen::MatrixXd PK = 3.0 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Random(n);
 
   // x_t = Phi_t x0 + Gam_t u (u stacked).
   std::vector<Eigen::MatrixXd> Phi(K + 1), Gam(K + 1);
@@ -103,10 +108,21 @@ TEST(TvLqr, ShortHorizonEqualsDenseSolveOfTheLqrProblem) {
   EXPECT_NEAR(J_full + const_terms, J_riccati, 1e-9);
 }
 
+INSTANTIATE_TEST_SUITE_P(Sizes, TvLqrDense,
+                         ::testing::Values(std::pair{3, 2}, std::pair{4, 2}, std::pair{5, 3}, std::pair{2, 1}),
+                         [](const auto& p) {
+                           return "nx" + std::to_string(p.param.first) + "nu" + std::to_string(p.param.second);
+                         });
+
 TEST(TvLqr, NonPositiveDefiniteWuThrows) {
   Linearization lin = Constant(Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 1), 3);
   EXPECT_THROW(ComputeGains(lin, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(1, 1),
                             Eigen::MatrixXd::Identity(2, 2)),
+               std::invalid_argument);
+  // The fixed-size recursion (3x2) checks it too.
+  const Linearization car = Constant(Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Zero(3, 2), 3);
+  EXPECT_THROW(ComputeGains(car, Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Zero(2, 2),
+                            Eigen::MatrixXd::Identity(3, 3)),
                std::invalid_argument);
 }
 
