@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "lqr/tvlqr.hpp"
+#include "models/model.hpp"
 
 namespace tlqr {
 namespace {
@@ -163,6 +164,38 @@ TEST(TvLqr, ComputeGainsIntoReusesStorageOfTheRightSizeAndResizesOtherwise) {
   EXPECT_EQ(out.P.size(), 6u);
   EXPECT_EQ(out.P.rows(), n);
   EXPECT_EQ(out.P.cols(), n);
+}
+
+TEST(Linearize, EachStepEqualsCentralFiniteDifferencesOfTheModelsStep) {
+  // The blocks hold A_t and B_t element by element (row-major inside, the model writes
+  // column-major): compared with finite differences of f, not with the model's Jacobians.
+  for (const char* name : {"car", "double_integrator_2d"}) {
+    const auto model = MakeModel(name, {});
+    const int nx = model->nx(), nu = model->nu(), K = 5;
+    const double dt = 0.3, h = 1e-6;
+    std::srand(3);
+    Trajectory nominal;
+    nominal.states = Eigen::MatrixXd::Random(nx, K + 1);
+    nominal.controls = Eigen::MatrixXd::Random(nu, K);
+    const Linearization lin = Linearize(*model, dt, nominal);
+    ASSERT_EQ(lin.A.size(), static_cast<size_t>(K)) << name;
+    ASSERT_EQ(lin.B.size(), static_cast<size_t>(K)) << name;
+    Eigen::VectorXd plus(nx), minus(nx);
+    for (int t = 0; t < K; ++t) {
+      for (int j = 0; j < nx + nu; ++j) {
+        Eigen::VectorXd x = nominal.states.col(t), u = nominal.controls.col(t);
+        Eigen::VectorXd& v = j < nx ? x : u;
+        const int k = j < nx ? j : j - nx;
+        v(k) += h;
+        model->Step(dt, x, u, plus);
+        v(k) -= 2 * h;
+        model->Step(dt, x, u, minus);
+        const Eigen::VectorXd column = (plus - minus) / (2 * h);
+        const Eigen::MatrixXd got = j < nx ? Eigen::MatrixXd(lin.A[t].col(k)) : Eigen::MatrixXd(lin.B[t].col(k));
+        EXPECT_LT((got - column).norm(), 1e-7) << name << " step " << t << " column " << j;
+      }
+    }
+  }
 }
 
 TEST(PredictCovariance, ScalarRecursionClosedForm) {
