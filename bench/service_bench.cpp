@@ -4,7 +4,17 @@
 // against a pong process. Starts its own tlqr_server and pong (and stops only those).
 //
 //   service_bench [--domain 199] [--workers 2] [--k20 200] [--k1000 20] [--seconds 3]
-//                 [--server-arg=--solver-nice=0 ...]   (A/B runs of a server setting)
+//                 [--rounds 5] [--server-arg=--solver-nice=0 ...]   (A/B runs of a server setting)
+//
+// Two raw round trips per row: back to back ("raw rtt"), and after the DDS path has been idle
+// as long as it is during the row's median solve ("raw idle": the ping waits that long before
+// each round). A service request always finds the path idle for its solve, and on some
+// machines (this 2-core VM) a round trip after an idle gap costs several times a back-to-back
+// one, so "raw idle" is the transport's share of the overhead.
+//
+// Throughput: the 1- and 2-client points alternate in --rounds windows of --seconds/--rounds
+// each, and the speed-up is the median of the rounds' ratios (with their range), so that the
+// machine's drift between two points does not read as scaling.
 //
 // DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
 #include <CLI/CLI.hpp>
@@ -34,6 +44,14 @@ double Pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(p / 100 * v.size()))];
+}
+
+/// The median (the mean of the middle two for an even count).
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
 }
 
 Request Car(int K) {
@@ -85,11 +103,14 @@ class RawRoundTrip {
     }
   }
   /// Round trips of `request` out and `plan` back, in ms.
-  std::vector<double> Measure(const Request& request, const dds::PlanMessage& plan, int n) {
+  /// `idle_ms` > 0: each round starts after the ping side has waited that long.
+  std::vector<double> Measure(const Request& request, const dds::PlanMessage& plan, int n,
+                              double idle_ms = 0) {
     setup_.Write(dds::PlanSample(plan).get());
     setup_.WaitForAcks(std::chrono::seconds(5));
     std::vector<double> out;
     for (int i = -3; i < n; ++i) {  // 3 warm-up rounds
+      if (idle_ms > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(idle_ms));
       const std::string id = "ping-" + std::to_string(seq_++);
       const auto t0 = Clock::now();
       pings_.Write(dds::RequestSample({"bench", id, request}).get());
@@ -176,9 +197,11 @@ Reaction MeasureReplans(client::Client& c, int n) {
 }
 
 void Row(const char* what, const std::vector<double>& e2e, const std::vector<double>& solve,
-         const std::vector<double>& over, const std::vector<double>& raw, const char* target) {
-  std::printf("| %-22s | %5zu | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %-24s |\n", what, e2e.size(),
-              Pct(e2e, 50), Pct(e2e, 99), Pct(solve, 50), Pct(over, 50), Pct(over, 99), Pct(raw, 50), target);
+         const std::vector<double>& over, const std::vector<double>& raw,
+         const std::vector<double>& raw_idle, const char* target) {
+  std::printf("| %-22s | %5zu | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %8.3f | %-26s |\n", what,
+              e2e.size(), Pct(e2e, 50), Pct(e2e, 99), Pct(solve, 50), Pct(over, 50), Pct(over, 99),
+              Pct(raw, 50), Pct(raw_idle, 50), target);
 }
 
 }  // namespace
@@ -187,7 +210,7 @@ int main(int argc, char** argv) {
   // As tlqr_client does (runtime/heap.hpp): received plans land on resident pages.
   runtime::KeepFreedMemory();
   dds::DomainOptions domain{199, ""};
-  int workers = 2, n20 = 200, n1000 = 20, replans = 30;
+  int workers = 2, n20 = 200, n1000 = 20, replans = 30, rounds = 5;
   double seconds = 3;
   bool pong = false;
   std::string server = TLQR_SERVER_EXE;
@@ -200,6 +223,7 @@ int main(int argc, char** argv) {
   app.add_option("--k1000", n1000, "requests at K=1000");
   app.add_option("--replans", replans, "replans measured");
   app.add_option("--seconds", seconds, "per throughput point");
+  app.add_option("--rounds", rounds, "alternating 1- and 2-client windows")->check(CLI::Range(1, 100));
   app.add_option("--server", server, "tlqr_server binary");
   app.add_option("--server-arg", server_extra, "extra tlqr_server argument (repeatable)");
   app.add_flag("--pong", pong)->group("");
@@ -222,13 +246,18 @@ int main(int argc, char** argv) {
     RawRoundTrip raw(p);
     std::printf("service_bench: %d solver workers, %u cores, dds config %s\n\n", workers,
                 std::thread::hardware_concurrency(), p.config_source().c_str());
-    std::printf("| %-22s | %5s | %8s | %8s | %8s | %8s | %8s | %8s | %-24s |\n", "plan latency (ms)", "n",
-                "e2e p50", "e2e p99", "solve", "ovh p50", "ovh p99", "raw rtt", "target (ovh = e2e-solve)");
-    std::printf("|%s|\n", std::string(128, '-').c_str());
+    std::printf("| %-22s | %5s | %8s | %8s | %8s | %8s | %8s | %8s | %8s | %-26s |\n", "plan latency (ms)", "n",
+                "e2e p50", "e2e p99", "solve", "ovh p50", "ovh p99", "raw rtt", "raw idle",
+                "target (ovh = e2e-solve)");
+    std::printf("|%s|\n", std::string(141, '-').c_str());
+    // Back to back, and after an idle gap as long as the row's median solve.
+    auto raw_pair = [&](const Request& r, const Latency& l, int n) {
+      return std::pair{raw.Measure(r, l.last, n), raw.Measure(r, l.last, n, Pct(l.solve, 50))};
+    };
     for (auto [K, n, target] : {std::tuple{20, n20, "ovh <= 0.3 ms"}, std::tuple{1000, n1000, "ovh <= 1 ms"}}) {
       const Latency l = MeasurePlans(c, Car(K), n);
-      const auto rtt = raw.Measure(Car(K), l.last, n);
-      Row(("K=" + std::to_string(K)).c_str(), l.e2e, l.solve, l.overhead, rtt, target);
+      const auto [rtt, rtt_idle] = raw_pair(Car(K), l, n);
+      Row(("K=" + std::to_string(K)).c_str(), l.e2e, l.solve, l.overhead, rtt, rtt_idle, target);
     }
     {  // issue 5: one start of the fast backend, end to end
       Request one = Car(20);
@@ -236,23 +265,34 @@ int main(int argc, char** argv) {
       one.initial_guess = "interpolate";
       one.starts = 1;
       const Latency l = MeasurePlans(c, one, n20);
-      Row("K=20 riccati, 1 start", l.e2e, l.solve, l.overhead, raw.Measure(one, l.last, n20),
-          "e2e <= 0.3, p99 <= 0.6 ms");
+      const auto [rtt, rtt_idle] = raw_pair(one, l, n20);
+      Row("K=20 riccati, 1 start", l.e2e, l.solve, l.overhead, rtt, rtt_idle, "e2e <= 0.3, p99 <= 0.6 ms");
     }
     const Reaction re = MeasureReplans(c, replans);
     std::vector<double> over(re.reaction.size());
     for (size_t i = 0; i < over.size(); ++i) over[i] = re.reaction[i] - re.solve[i];
-    const Latency small = MeasurePlans(c, Car(20), 1);
-    Row("replan reaction K=20", re.reaction, re.solve, over, raw.Measure(Car(20), small.last, replans),
-        "<= solve + 0.5 ms");
-    std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 |\n|---------|----------------|---------------|\n");
-    double base = 0;
-    for (int clients : {1, 2, 8}) {
-      const double tp = Throughput(p, clients, seconds);
-      if (clients == 1) base = tp;
-      std::printf("| %7d | %14.1f | %13.2f |\n", clients, tp, tp / base);
+    Latency small = MeasurePlans(c, Car(20), 1);
+    small.solve = re.solve;  // the idle gap of a replan is its solve
+    const auto [rtt, rtt_idle] = raw_pair(Car(20), small, replans);
+    Row("replan reaction K=20", re.reaction, re.solve, over, rtt, rtt_idle, "<= solve + 0.5 ms");
+    // 1 and 2 clients alternate (see the top of this file); 8 clients once.
+    std::vector<double> one_client, two_clients, ratios;
+    for (int r = 0; r < rounds; ++r) {
+      one_client.push_back(Throughput(p, 1, seconds / rounds));
+      two_clients.push_back(Throughput(p, 2, seconds / rounds));
+      ratios.push_back(two_clients.back() / one_client.back());
     }
-    std::printf("\ntarget: speed-up with 2 clients >= 1.8\n");
+    const double base = Median(one_client);
+    const double eight = Throughput(p, 8, seconds);
+    std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 | range over %2d rounds |\n"
+                "|---------|----------------|---------------|----------------------|\n", rounds);
+    std::printf("| %7d | %14.1f | %13.2f | %9.1f - %8.1f |\n", 1, base, 1.0,
+                *std::min_element(one_client.begin(), one_client.end()),
+                *std::max_element(one_client.begin(), one_client.end()));
+    std::printf("| %7d | %14.1f | %13.2f | %9.2f - %8.2f |\n", 2, Median(two_clients), Median(ratios),
+                *std::min_element(ratios.begin(), ratios.end()), *std::max_element(ratios.begin(), ratios.end()));
+    std::printf("| %7d | %14.1f | %13.2f | %20s |\n", 8, eight, eight / base, "");
+    std::printf("\ntarget: speed-up with 2 clients >= 1.8 (median of the rounds' ratios)\n");
     srv.Signal(SIGTERM);
     srv.Wait(std::chrono::seconds(30));
     return 0;
