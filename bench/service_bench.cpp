@@ -14,7 +14,8 @@
 //
 // Throughput: the 1- and 2-client points alternate in --rounds windows of --seconds/--rounds
 // each, and the speed-up is the median of the rounds' ratios (with their range), so that the
-// machine's drift between two points does not read as scaling.
+// machine's drift between two points does not read as scaling. The clients (8, one DDS
+// participant) are made and have had a plan each before the first window.
 //
 // DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
 #include <CLI/CLI.hpp>
@@ -157,16 +158,29 @@ Latency MeasurePlans(client::Client& c, const Request& r, int n) {
   return l;
 }
 
-double Throughput(const dds::Participant& p, int clients, double seconds) {
-  std::vector<std::unique_ptr<client::Client>> cs;
-  for (int i = 0; i < clients; ++i) cs.push_back(std::make_unique<client::Client>(p));
-  for (auto& c : cs) c->WaitForServer(std::chrono::seconds(10));
+using Clients = std::vector<std::unique_ptr<client::Client>>;
+
+/// Clients that found the server and got one plan each: a new client's first request can wait
+/// for the server's plan writer to match its reader, which is discovery, not throughput.
+Clients ReadyClients(const dds::Participant& p, int n) {
+  Clients cs;
+  for (int i = 0; i < n; ++i) cs.push_back(std::make_unique<client::Client>(p));
+  for (auto& c : cs) {
+    if (!c->WaitForServer(std::chrono::seconds(10)) || !c->RequestPlan(Car(20)).plan.ok()) {
+      throw std::runtime_error("a throughput client got no plan");
+    }
+  }
+  return cs;
+}
+
+/// Plans per second of the first `clients` of `cs`, each asking again when answered.
+double Throughput(const Clients& cs, int clients, double seconds) {
   std::atomic<long> done{0};
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   std::vector<std::thread> threads;
   const auto t0 = Clock::now();
-  for (auto& c : cs) {
-    threads.emplace_back([&, cl = c.get()] {
+  for (int i = 0; i < clients; ++i) {
+    threads.emplace_back([&, cl = cs[i].get()] {
       while (Clock::now() < end) done += cl->RequestPlan(Car(20)).plan.ok();
     });
   }
@@ -276,14 +290,15 @@ int main(int argc, char** argv) {
     const auto [rtt, rtt_idle] = raw_pair(Car(20), small, replans);
     Row("replan reaction K=20", re.reaction, re.solve, over, rtt, rtt_idle, "<= solve + 0.5 ms");
     // 1 and 2 clients alternate (see the top of this file); 8 clients once.
+    const Clients clients = ReadyClients(p, 8);
     std::vector<double> one_client, two_clients, ratios;
     for (int r = 0; r < rounds; ++r) {
-      one_client.push_back(Throughput(p, 1, seconds / rounds));
-      two_clients.push_back(Throughput(p, 2, seconds / rounds));
+      one_client.push_back(Throughput(clients, 1, seconds / rounds));
+      two_clients.push_back(Throughput(clients, 2, seconds / rounds));
       ratios.push_back(two_clients.back() / one_client.back());
     }
     const double base = Median(one_client);
-    const double eight = Throughput(p, 8, seconds);
+    const double eight = Throughput(clients, 8, seconds);
     std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 | range over %2d rounds |\n"
                 "|---------|----------------|---------------|----------------------|\n", rounds);
     std::printf("| %7d | %14.1f | %13.2f | %9.1f - %8.1f |\n", 1, base, 1.0,
