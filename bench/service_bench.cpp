@@ -15,7 +15,11 @@
 // Throughput: the 1- and 2-client points alternate in --rounds windows of --seconds/--rounds
 // each, and the speed-up is the median of the rounds' ratios (with their range), so that the
 // machine's drift between two points does not read as scaling. The clients (8, one DDS
-// participant) are made and have had a plan each before the first window.
+// participant) are made and have had a plan each before the first window. Beside each point:
+// the CPU time per plan of the server process and of this (the clients') process, and the
+// throughput the machine's cores would allow at that CPU per plan ("CPU bound"): when the
+// 2-client point is near it, the speed-up is limited by the cores that clients and server
+// share here, not by waiting.
 //
 // DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
 #include <CLI/CLI.hpp>
@@ -24,6 +28,8 @@
 #include <atomic>
 #include <cstdio>
 #include <thread>
+
+#include <time.h>
 
 #include "client.hpp"
 #include "dds/mapping.hpp"
@@ -173,8 +179,27 @@ Clients ReadyClients(const dds::Participant& p, int n) {
   return cs;
 }
 
-/// Plans per second of the first `clients` of `cs`, each asking again when answered.
-double Throughput(const Clients& cs, int clients, double seconds) {
+/// CPU seconds (user + system, all threads) that process `pid` has used so far.
+double CpuSeconds(pid_t pid) {
+  clockid_t clock;
+  timespec ts{};
+  if (clock_getcpuclockid(pid, &clock) != 0 || clock_gettime(clock, &ts) != 0) return 0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// A throughput point, summed over its windows.
+struct Point {
+  std::vector<double> rates;  // plans/s per window
+  long plans = 0;
+  double server_cpu = 0, client_cpu = 0;  // s
+  double ServerMsPerPlan() const { return plans ? 1e3 * server_cpu / static_cast<double>(plans) : 0; }
+  double ClientMsPerPlan() const { return plans ? 1e3 * client_cpu / static_cast<double>(plans) : 0; }
+};
+
+/// Plans per second of the first `clients` of `cs`, each asking again when answered; the
+/// window's plans and CPU time go to `point`.
+double Throughput(const Clients& cs, int clients, double seconds, pid_t server, Point& point) {
+  const double server0 = CpuSeconds(server), client0 = CpuSeconds(getpid());
   std::atomic<long> done{0};
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   std::vector<std::thread> threads;
@@ -185,7 +210,12 @@ double Throughput(const Clients& cs, int clients, double seconds) {
     });
   }
   for (auto& t : threads) t.join();
-  return done / std::chrono::duration<double>(Clock::now() - t0).count();
+  const double rate = done / std::chrono::duration<double>(Clock::now() - t0).count();
+  point.rates.push_back(rate);
+  point.plans += done;
+  point.server_cpu += CpuSeconds(server) - server0;
+  point.client_cpu += CpuSeconds(getpid()) - client0;
+  return rate;
 }
 
 struct Reaction {
@@ -291,22 +321,35 @@ int main(int argc, char** argv) {
     Row("replan reaction K=20", re.reaction, re.solve, over, rtt, rtt_idle, "<= solve + 0.5 ms");
     // 1 and 2 clients alternate (see the top of this file); 8 clients once.
     const Clients clients = ReadyClients(p, 8);
-    std::vector<double> one_client, two_clients, ratios;
+    const pid_t server_pid = srv.pid();
+    Point one, two, eight;
+    std::vector<double> ratios;
     for (int r = 0; r < rounds; ++r) {
-      one_client.push_back(Throughput(clients, 1, seconds / rounds));
-      two_clients.push_back(Throughput(clients, 2, seconds / rounds));
-      ratios.push_back(two_clients.back() / one_client.back());
+      const double a = Throughput(clients, 1, seconds / rounds, server_pid, one);
+      const double b = Throughput(clients, 2, seconds / rounds, server_pid, two);
+      ratios.push_back(b / a);
     }
-    const double base = Median(one_client);
-    const double eight = Throughput(clients, 8, seconds);
-    std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 | range over %2d rounds |\n"
-                "|---------|----------------|---------------|----------------------|\n", rounds);
-    std::printf("| %7d | %14.1f | %13.2f | %9.1f - %8.1f |\n", 1, base, 1.0,
-                *std::min_element(one_client.begin(), one_client.end()),
-                *std::max_element(one_client.begin(), one_client.end()));
-    std::printf("| %7d | %14.1f | %13.2f | %9.2f - %8.2f |\n", 2, Median(two_clients), Median(ratios),
-                *std::min_element(ratios.begin(), ratios.end()), *std::max_element(ratios.begin(), ratios.end()));
-    std::printf("| %7d | %14.1f | %13.2f | %20s |\n", 8, eight, eight / base, "");
+    Throughput(clients, 8, seconds, server_pid, eight);
+    const double base = Median(one.rates);
+    const double cores = std::thread::hardware_concurrency();
+    std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 | range over %2d rounds | CPU ms/plan server + clients | CPU bound plans/s (speed-up) |\n"
+                "|---------|----------------|---------------|----------------------|------------------------------|------------------------------|\n",
+                rounds);
+    auto row = [&](int n, const Point& pt, double speedup, const std::string& range) {
+      const double cpu = pt.ServerMsPerPlan() + pt.ClientMsPerPlan();
+      const double bound = cpu > 0 ? 1e3 * cores / cpu : 0;
+      std::printf("| %7d | %14.1f | %13.2f | %20s | %12.3f + %5.3f = %5.3f | %17.0f (%5.2f)    |\n", n,
+                  Median(pt.rates), speedup, range.c_str(), pt.ServerMsPerPlan(), pt.ClientMsPerPlan(), cpu,
+                  bound, bound / base);
+    };
+    char range[64];
+    std::snprintf(range, sizeof range, "%.1f - %.1f", *std::min_element(one.rates.begin(), one.rates.end()),
+                  *std::max_element(one.rates.begin(), one.rates.end()));
+    row(1, one, 1.0, range);
+    std::snprintf(range, sizeof range, "%.2f - %.2f", *std::min_element(ratios.begin(), ratios.end()),
+                  *std::max_element(ratios.begin(), ratios.end()));
+    row(2, two, Median(ratios), range);
+    row(8, eight, Median(eight.rates) / base, "");
     std::printf("\ntarget: speed-up with 2 clients >= 1.8 (median of the rounds' ratios)\n");
     srv.Signal(SIGTERM);
     srv.Wait(std::chrono::seconds(30));
