@@ -182,6 +182,42 @@ struct Client::Impl {
     }
   }
 
+  /// The first reply to `request_id`, waiting until `deadline`; null on timeout.
+  Shared WaitReply(const std::string& request_id, Clock::time_point deadline) {
+    std::unique_lock lock(mutex);
+    Shared reply;
+    changed.wait_until(lock, deadline, [&] {
+      auto it = replies.find(request_id);
+      if (it != replies.end()) reply = it->second;
+      return reply != nullptr;
+    });
+    return reply;
+  }
+
+  /// WaitReply(), resending to the new owner when the request's server leaves meanwhile.
+  Shared WaitReplyOrTakeover(Client& client, const Request& request, const std::string& request_id,
+                             Clock::time_point deadline) {
+    for (;;) {
+      const auto slice = std::min(deadline, Clock::now() + kMembershipCheck);
+      if (Shared reply = WaitReply(request_id, slice)) return reply;
+      if (Clock::now() >= deadline) return nullptr;
+      std::string target;
+      {
+        std::lock_guard lock(mutex);
+        if (auto a = fence.Latest(request_id)) target = a->target;
+      }
+      // The server this request went to left the set (died, cut off, draining): send it
+      // again, same id, to the new owner, which republishes the reply if one exists.
+      // Only when the target left: a view that merely grew (more servers heard of) must not
+      // send the request to a second live server.
+      if (target.empty() || !directory || directory->membership().IsLive(target, Clock::now())) {
+        continue;
+      }
+      const std::string new_owner = Owner();
+      if (!new_owner.empty() && new_owner != target) client.Send(request, request_id);
+    }
+  }
+
   void Forget(const std::string& request_id) {
     std::lock_guard lock(mutex);
     replies.erase(request_id);
@@ -328,34 +364,14 @@ std::vector<std::pair<dds::ServerStatus, bool>> Client::Servers() const {
 std::optional<dds::PlanMessage> Client::WaitReplyOrTakeover(const Request& request,
                                                             const std::string& request_id,
                                                             Clock::time_point deadline) {
-  for (;;) {
-    const auto slice = std::min(deadline, Clock::now() + kMembershipCheck);
-    if (auto reply = WaitReply(request_id, slice)) return reply;
-    if (Clock::now() >= deadline) return std::nullopt;
-    std::string target;
-    {
-      std::lock_guard lock(impl_->mutex);
-      if (auto a = impl_->fence.Latest(request_id)) target = a->target;
-    }
-    // The server this request went to left the set (died, cut off, draining): send it again,
-    // same id, to the new owner, which republishes the reply if one exists.
-    // Only when the target left: a view that merely grew (more servers heard of) must not
-    // send the request to a second live server.
-    if (target.empty() || !impl_->directory || impl_->directory->membership().IsLive(target, Clock::now())) {
-      continue;
-    }
-    const std::string owner = impl_->Owner();
-    if (!owner.empty() && owner != target) Send(request, request_id);
-  }
+  if (auto reply = impl_->WaitReplyOrTakeover(*this, request, request_id, deadline)) return *reply;
+  return std::nullopt;
 }
 
 std::optional<dds::PlanMessage> Client::WaitReply(const std::string& request_id,
                                                   Clock::time_point deadline) {
-  std::unique_lock lock(impl_->mutex);
-  if (!impl_->changed.wait_until(lock, deadline, [&] { return impl_->replies.count(request_id) > 0; })) {
-    return std::nullopt;
-  }
-  return *impl_->replies.at(request_id);
+  if (auto reply = impl_->WaitReply(request_id, deadline)) return *reply;  // copied unlocked
+  return std::nullopt;
 }
 
 int Client::ReplyCount(const std::string& request_id) const {
@@ -365,6 +381,11 @@ int Client::ReplyCount(const std::string& request_id) const {
 }
 
 dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOptions& options) {
+  return *RequestPlanShared(request, options);
+}
+
+std::shared_ptr<const dds::PlanMessage> Client::RequestPlanShared(const Request& request,
+                                                                  const RequestOptions& options) {
   const auto start = Clock::now();
   const auto deadline = start + options.timeout;
   const auto discovery = std::min(options.timeout, impl_->options.discovery_timeout);
@@ -376,7 +397,7 @@ dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOption
                                " within " + std::to_string(discovery.count()) + " ms (config " +
                                impl_->participant.config_source() +
                                "); start one, or check --domain / --dds-config, or raise --discovery-timeout-ms");
-    return m;
+    return std::make_shared<const dds::PlanMessage>(std::move(m));
   }
   // Resends (same id) from kFirstResend apart, doubling up to the timeout's share per attempt
   // but never more than kMaxResend: a lost request or reply, or a restarted server, costs
@@ -391,9 +412,9 @@ dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOption
     id = Send(request, id);
     ++sent;
     const auto until = options.retries <= 0 ? deadline : std::min(deadline, Clock::now() + interval);
-    if (auto reply = WaitReplyOrTakeover(request, id, until)) {
+    if (auto reply = impl_->WaitReplyOrTakeover(*this, request, id, until)) {
       impl_->Forget(id);  // answered: the caller has it (a late duplicate is dropped in time)
-      return std::move(*reply);
+      return reply;
     }
     if (Clock::now() >= deadline) break;
     interval = std::max(std::chrono::milliseconds(10), std::min({share, interval * 2, kMaxResend}));
@@ -405,7 +426,7 @@ dds::PlanMessage Client::RequestPlan(const Request& request, const RequestOption
   m.plan = Plan::Failure(Status::kTimeout,
                          "no reply within " + std::to_string(options.timeout.count()) + " ms after " +
                              std::to_string(sent) + " attempts; raise --timeout-ms or check the server");
-  return m;
+  return std::make_shared<const dds::PlanMessage>(std::move(m));
 }
 
 std::optional<dds::PlanMessage> Client::WaitRevision(const std::string& plan_id, int revision,

@@ -59,6 +59,10 @@ class Client {
   /// none came. Never throws for a missing server: the plan then has status timeout and a
   /// message saying so. The reply is not kept (ReplyCount of its id is 0 afterwards).
   dds::PlanMessage RequestPlan(const Request& request, const RequestOptions& options = {});
+  /// RequestPlan() without the copy: the reply as received, shared and immutable (never
+  /// null). RequestPlan() copies it (a K=1000 plan, ~100 kB, costs 20-40 us to copy here).
+  std::shared_ptr<const dds::PlanMessage> RequestPlanShared(const Request& request,
+                                                            const RequestOptions& options = {});
 
   /// Waits (once) until a server's request reader and plan writer are matched (and, within
   /// the same timeout, until a server's status says which servers are live).

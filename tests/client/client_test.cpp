@@ -199,6 +199,15 @@ TEST(Client, RequestPlanForgetsItsReplyOnceReturned) {
   o.request_id = "forget-1";
   EXPECT_EQ(c.RequestPlan(testing::PaperRequest(), o).plan.status, Status::kBusy);
   EXPECT_EQ(c.ReplyCount("forget-1"), 0) << "answered entries are not kept";
+  // The shared (uncopied) variant: the same reply, not kept either.
+  o.request_id = "forget-2";
+  const auto shared = c.RequestPlanShared(testing::PaperRequest(), o);
+  ASSERT_NE(shared, nullptr);
+  EXPECT_EQ(shared->request_id, "forget-2");
+  EXPECT_EQ(shared->client_id, c.id());
+  EXPECT_EQ(shared->plan.status, Status::kBusy);
+  EXPECT_EQ(shared->plan.message, "fake: answered copy 1");
+  EXPECT_EQ(c.ReplyCount("forget-2"), 0);
 }
 
 // Fencing (issue 8, client.hpp Send()): against fake servers "a" and "b" in this process
