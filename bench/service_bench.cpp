@@ -21,6 +21,9 @@
 // 2-client point is near it, the speed-up is limited by the cores that clients and server
 // share here, not by waiting.
 //
+// The one-start row is measured twice: with the default client (it blocks until the reply
+// comes) and with one that polls for 0.3 ms first (ClientOptions::busy_wait).
+//
 // DDS configuration: CYCLONEDDS_URI if set, else the built-in loopback configuration.
 #include <CLI/CLI.hpp>
 
@@ -311,6 +314,13 @@ int main(int argc, char** argv) {
       const Latency l = MeasurePlans(c, one, n20);
       const auto [rtt, rtt_idle] = raw_pair(one, l, n20);
       Row("K=20 riccati, 1 start", l.e2e, l.solve, l.overhead, rtt, rtt_idle, "e2e <= 0.3, p99 <= 0.6 ms");
+      // The same with a client that polls for its reply first (ClientOptions::busy_wait).
+      client::ClientOptions polling;
+      polling.busy_wait = std::chrono::microseconds(300);
+      client::Client cp(p, polling);
+      if (!cp.WaitForServer(std::chrono::seconds(20))) throw std::runtime_error("server not found");
+      const Latency lp = MeasurePlans(cp, one, n20);
+      Row("  same, busy_wait 0.3 ms", lp.e2e, lp.solve, lp.overhead, rtt, rtt_idle, "(ClientOptions::busy_wait)");
     }
     const Reaction re = MeasureReplans(c, replans);
     std::vector<double> over(re.reaction.size());

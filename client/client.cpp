@@ -24,6 +24,15 @@ namespace {
 constexpr dds_attach_t kStop = 1, kStatus = 2;
 // How often a waiting request checks that its server is still live (takeover latency).
 constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
+
+/// A spin-wait hint to the core (less power, the sibling hyperthread runs).
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
 constexpr size_t kMaxReplies = 4096;  // request ids remembered, oldest dropped first
 // Replanned plan ids whose newest revision (>= 1) is kept, least recently revised dropped
 // first: a client follows one plan at a time, and a K=1000 plan is ~150 kB (4096 of them
@@ -119,6 +128,8 @@ struct Client::Impl {
   Shared latest;
   std::vector<dds::ReplanEvent> new_events;
   std::atomic<bool> server_seen{false};
+  // Bumped after every plan accepted (ClientOptions::busy_wait polls it, not the mutex).
+  std::atomic<std::uint64_t> accepted{0};
   // Per request id: the server it was last sent to and its target epoch; also the epochs
   // learnt from plans (fencing, dds/reply_fence.hpp).
   dds::ReplyFence fence{kMaxReplies};
@@ -184,6 +195,11 @@ struct Client::Impl {
 
   /// The first reply to `request_id`, waiting until `deadline`; null on timeout.
   Shared WaitReply(const std::string& request_id, Clock::time_point deadline) {
+    if (options.busy_wait.count() > 0) {
+      if (Shared reply = PollReply(request_id, std::min(deadline, Clock::now() + options.busy_wait))) {
+        return reply;
+      }
+    }
     std::unique_lock lock(mutex);
     Shared reply;
     changed.wait_until(lock, deadline, [&] {
@@ -192,6 +208,22 @@ struct Client::Impl {
       return reply != nullptr;
     });
     return reply;
+  }
+
+  /// ClientOptions::busy_wait: looks for the reply each time a plan was accepted, until `until`.
+  Shared PollReply(const std::string& request_id, Clock::time_point until) {
+    std::uint64_t checked = accepted.load(std::memory_order_acquire) - 1;  // look once at first
+    do {
+      const std::uint64_t now_accepted = accepted.load(std::memory_order_acquire);
+      if (now_accepted != checked) {
+        checked = now_accepted;
+        std::lock_guard lock(mutex);
+        if (auto it = replies.find(request_id); it != replies.end()) return it->second;
+      } else {
+        CpuRelax();
+      }
+    } while (Clock::now() < until);
+    return nullptr;
   }
 
   /// WaitReply(), resending to the new owner when the request's server leaves meanwhile.
@@ -255,6 +287,7 @@ struct Client::Impl {
       }
     }
     if (!stale_against) {
+      accepted.fetch_add(1, std::memory_order_release);
       changed.notify_all();
     } else if (options.on_stale) {
       options.on_stale(*m, *stale_against);

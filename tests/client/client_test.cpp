@@ -208,6 +208,28 @@ TEST(Client, RequestPlanForgetsItsReplyOnceReturned) {
   EXPECT_EQ(shared->plan.status, Status::kBusy);
   EXPECT_EQ(shared->plan.message, "fake: answered copy 1");
   EXPECT_EQ(c.ReplyCount("forget-2"), 0);
+  // Polling first (ClientOptions::busy_wait): a poll that outlasts the reply, and one that
+  // ends before it (then the blocking wait gets it). Same reply, nothing kept, none missed.
+  for (const auto poll : {std::chrono::microseconds(2s), std::chrono::microseconds(1)}) {
+    ClientOptions options;
+    options.busy_wait = poll;
+    Client polling(p, options);
+    // Matched at once (the fake server is in this participant); the rest of the wait is for a
+    // server status, which the fake server never publishes.
+    ASSERT_TRUE(polling.WaitForServer(2s));
+    // A reply that stays (Send + WaitReply keep it): the polls must pick their own.
+    const std::string kept = "a-kept-" + std::to_string(poll.count());
+    polling.Send(testing::PaperRequest(), kept);
+    ASSERT_TRUE(polling.WaitReply(kept, Clock::now() + 10s));
+    for (int i = 0; i < 3; ++i) {
+      o.request_id = "poll-" + std::to_string(poll.count()) + "-" + std::to_string(i);
+      const auto reply = polling.RequestPlanShared(testing::PaperRequest(), o);
+      EXPECT_EQ(reply->request_id, o.request_id);
+      EXPECT_EQ(reply->client_id, polling.id());
+      EXPECT_EQ(reply->plan.message, "fake: answered copy 1");
+      EXPECT_EQ(polling.ReplyCount(o.request_id), 0);
+    }
+  }
 }
 
 // Fencing (issue 8, client.hpp Send()): against fake servers "a" and "b" in this process
