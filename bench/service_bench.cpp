@@ -32,6 +32,7 @@
 #include <cstdio>
 #include <thread>
 
+#include <sched.h>
 #include <time.h>
 
 #include "client.hpp"
@@ -190,6 +191,14 @@ double CpuSeconds(pid_t pid) {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+/// The cores this process may run on (its affinity: `taskset -c 1 service_bench` has one).
+double UsableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return std::thread::hardware_concurrency();
+  return CPU_COUNT(&set);
+}
+
 /// A throughput point, summed over its windows.
 struct Point {
   std::vector<double> rates;  // plans/s per window
@@ -291,8 +300,8 @@ int main(int argc, char** argv) {
     client::Client c(p);
     if (!c.WaitForServer(std::chrono::seconds(20))) throw std::runtime_error("server not found");
     RawRoundTrip raw(p);
-    std::printf("service_bench: %d solver workers, %u cores, dds config %s\n\n", workers,
-                std::thread::hardware_concurrency(), p.config_source().c_str());
+    std::printf("service_bench: %d solver workers, %u cores (%.0f usable), dds config %s\n\n", workers,
+                std::thread::hardware_concurrency(), UsableCores(), p.config_source().c_str());
     std::printf("| %-22s | %5s | %8s | %8s | %8s | %8s | %8s | %8s | %8s | %-26s |\n", "plan latency (ms)", "n",
                 "e2e p50", "e2e p99", "solve", "ovh p50", "ovh p99", "raw rtt", "raw idle",
                 "target (ovh = e2e-solve)");
@@ -341,7 +350,7 @@ int main(int argc, char** argv) {
     }
     Throughput(clients, 8, seconds, server_pid, eight);
     const double base = Median(one.rates);
-    const double cores = std::thread::hardware_concurrency();
+    const double cores = UsableCores();
     std::printf("\n| clients | plans/s (K=20) | speed-up vs 1 | range over %2d rounds | CPU ms/plan server + clients | CPU bound plans/s (speed-up) |\n"
                 "|---------|----------------|---------------|----------------------|------------------------------|------------------------------|\n",
                 rounds);
