@@ -17,6 +17,7 @@
 #include "dds/reply_fence.hpp"
 #include "dds/server_directory.hpp"
 #include "dds/topics.hpp"
+#include "runtime/spin.hpp"
 
 namespace tlqr::client {
 
@@ -25,14 +26,6 @@ constexpr dds_attach_t kStop = 1, kStatus = 2;
 // How often a waiting request checks that its server is still live (takeover latency).
 constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
 
-/// A spin-wait hint to the core (less power, the sibling hyperthread runs).
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#elif defined(__aarch64__)
-  asm volatile("yield");
-#endif
-}
 constexpr size_t kMaxReplies = 4096;  // request ids remembered, oldest dropped first
 // Replanned plan ids whose newest revision (>= 1) is kept, least recently revised dropped
 // first: a client follows one plan at a time, and a K=1000 plan is ~150 kB (4096 of them
@@ -220,7 +213,7 @@ struct Client::Impl {
         std::lock_guard lock(mutex);
         if (auto it = replies.find(request_id); it != replies.end()) return it->second;
       } else {
-        CpuRelax();
+        runtime::CpuRelax();
       }
     } while (Clock::now() < until);
     return nullptr;

@@ -102,6 +102,15 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.Get("cache_bytes", c.cache_bytes);
     s.Get("heap_reserve_bytes", c.heap_reserve_bytes);
     s.Get("solver_nice", c.pool.solver_nice);
+    {
+      std::int64_t us = c.pool.fast_spin.count();
+      s.Get("fast_spin_us", us);
+      if (us < 0 || us > 100000) {
+        throw std::runtime_error(path + ": server.fast_spin_us: must be from 0 to 100000 (how long a "
+                                 "solver thread polls for the next request; 0 = never)");
+      }
+      c.pool.fast_spin = std::chrono::microseconds(us);
+    }
     if (c.pool.solver_nice > runtime::kMaxNice) {
       throw std::runtime_error(path + ": server.solver_nice: must be from 0 to 19 (how much nicer "
                                "solver threads run than the DDS threads)");

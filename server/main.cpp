@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   bool worker = false, no_monitor = false;
   int worker_fd = -1;
   int64_t cooldown_ms = c.monitor.cooldown.count(), grace_ms = c.pool.grace.count();
+  int64_t fast_spin_us = c.pool.fast_spin.count();
   int64_t lease_ms = c.lease.count(), status_ms = c.status_period.count(),
           idle_ms = c.client_idle.count();
   std::string config_file;
@@ -50,6 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--cache-entries", c.cache_entries, "answered requests kept for retries");
   app.add_option("--heap-reserve-bytes", c.heap_reserve_bytes,
                  "heap touched once at start, so that caches fill on resident pages (0 = none)");
+  app.add_option("--fast-spin-us", fast_spin_us,
+                 "an in-process solver thread polls this long for the next request before it sleeps (0 = never)")
+      ->check(CLI::Range(int64_t{0}, int64_t{100000}));
   app.add_option("--solver-nice", c.pool.solver_nice,
                  "how much nicer solver threads and workers run than the DDS threads (0..19)")
       ->check(CLI::Range(0, tlqr::runtime::kMaxNice));
@@ -70,6 +74,7 @@ int main(int argc, char** argv) {
     if (const std::string path = ConfigPath(argc, argv); !path.empty()) LoadConfigFile(path, c);
     cooldown_ms = c.monitor.cooldown.count();
     grace_ms = c.pool.grace.count();
+    fast_spin_us = c.pool.fast_spin.count();
     lease_ms = c.lease.count();
     status_ms = c.status_period.count();
     idle_ms = c.client_idle.count();
@@ -89,6 +94,7 @@ int main(int argc, char** argv) {
   if (worker) return RunWorker(worker_fd, c.pool.planner, c.pool.solver_nice);
   c.monitor.cooldown = std::chrono::milliseconds(cooldown_ms);
   c.pool.grace = std::chrono::milliseconds(grace_ms);
+  c.pool.fast_spin = std::chrono::microseconds(fast_spin_us);
   c.lease = std::chrono::milliseconds(lease_ms);
   c.status_period = std::chrono::milliseconds(status_ms);
   c.client_idle = std::chrono::milliseconds(idle_ms);

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <sched.h>
+
 #include <algorithm>
 #include <memory>
 
@@ -77,6 +79,7 @@ bool WorkerPool::InProcess(const Request& r) const {
 
 bool WorkerPool::Submit(SolveJob job, Done done) {
   const bool fast = InProcess(job.request);
+  int fast_waiting = 0;
   {
     std::lock_guard lock(mutex_);
     if (closed_ || static_cast<int>(queue_.size() + fast_queue_.size()) >= config_.queue_capacity) {
@@ -84,11 +87,19 @@ bool WorkerPool::Submit(SolveJob job, Done done) {
     }
     if (fast) {
       fast_queue_.push_back({std::move(job), std::move(done)});
+      fast_waiting = static_cast<int>(fast_queue_.size());
+      fast_queued_.store(fast_waiting);
     } else {
       queue_.push_back({std::move(job), std::move(done)});
     }
   }
-  (fast ? fast_changed_ : changed_).notify_one();
+  if (!fast) {
+    changed_.notify_one();
+  } else if (fast_waiting > fast_polling_.load()) {
+    // No polling thread will take this job (FastLoop): wake a sleeping one. A thread that
+    // stops polling after this read locks the mutex and finds the job itself.
+    fast_changed_.notify_one();
+  }
   return true;
 }
 
@@ -99,14 +110,28 @@ void WorkerPool::FastLoop() {
   // threads on top of it oversubscribe the cores and add hand-offs to a 0.15 ms solve).
   config.solver_threads = 1;
   Planner planner(config);
+  bool poll = false;  // not before the first job
   while (true) {
     Item item;
+    if (poll && config_.fast_spin.count() > 0) {
+      // PoolConfig::fast_spin: a request that comes soon (a client asking again, the next
+      // of a batch) is taken without a wake-up, and this core is not idle when it arrives.
+      // Yielding, not spinning on the core: a thread woken on this core (a DDS receive
+      // thread, a client) runs at once; a pure spin delayed it (p99 0.63-0.77 against
+      // 0.39-0.44 ms for one start, README "Benchmarks").
+      fast_polling_.fetch_add(1);
+      const auto until = std::chrono::steady_clock::now() + config_.fast_spin;
+      while (fast_queued_.load() == 0 && std::chrono::steady_clock::now() < until) sched_yield();
+      fast_polling_.fetch_sub(1);
+    }
+    poll = true;
     {
       std::unique_lock lock(mutex_);
       fast_changed_.wait(lock, [this] { return closed_ || !fast_queue_.empty(); });
       if (fast_queue_.empty()) return;
       item = std::move(fast_queue_.front());
       fast_queue_.pop_front();
+      fast_queued_.store(static_cast<int>(fast_queue_.size()));
       ++running_;
       ++fast_running_;
     }

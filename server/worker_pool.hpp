@@ -37,6 +37,13 @@ struct PoolConfig {
   /// other threads (runtime/priority.hpp): a DDS thread woken for a reply or a request is
   /// not queued behind a solve.
   int solver_nice = 10;
+  /// An in-process solver thread that finished a job polls (yielding the core to any other
+  /// runnable thread) this long for the next one before it sleeps: a request arriving
+  /// meanwhile needs no wake-up. One start at K=20 over DDS with 300 us: e2e p50 0.22-0.23 ms
+  /// against 0.32-0.35 without (README "Benchmarks"). The price: up to this much CPU after
+  /// each job, and on cores shared with other busy processes the polling threads get in
+  /// their way. 0 (the default) = sleep at once; for servers with cores of their own.
+  std::chrono::microseconds fast_spin{0};
   PlannerConfig planner;
 };
 
@@ -88,6 +95,8 @@ class WorkerPool {
   std::deque<Item> fast_queue_;           ///< for the in-process threads
   bool closed_ = false;
   int fast_running_ = 0;                  ///< under mutex_
+  std::atomic<int> fast_queued_{0};       ///< fast_queue_.size(), for the polling threads
+  std::atomic<int> fast_polling_{0};      ///< in-process threads polling (PoolConfig::fast_spin)
   std::atomic<int> running_{0};
   std::atomic<std::uint64_t> solves_{0}, fast_solves_{0};
   std::vector<std::thread> threads_;

@@ -87,12 +87,32 @@ TEST(Config, ASolverNiceOutsideZeroToNineteenIsNamed) {
   }
 }
 
+TEST(Config, AFastSpinOutsideZeroToATenthOfASecondIsNamed) {
+  for (const char* value : {"100001", "-1"}) {
+    const std::string path = WriteTemp(std::string("[server]\nfast_spin_us = ") + value + "\n");
+    ServerConfig c;
+    try {
+      LoadConfigFile(path, c);
+      ADD_FAILURE() << "expected an error for " << value;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("server.fast_spin_us"), std::string::npos) << e.what();
+    }
+    std::remove(path.c_str());
+  }
+  const std::string path = WriteTemp("[server]\nfast_spin_us = 300\n");
+  ServerConfig c;
+  LoadConfigFile(path, c);
+  EXPECT_EQ(c.pool.fast_spin.count(), 300);
+  std::remove(path.c_str());
+}
+
 TEST(Config, TheShippedExampleLoads) {
   ServerConfig c;
   EXPECT_NO_THROW(LoadConfigFile(TLQR_SERVER_EXAMPLE_TOML, c));
   EXPECT_EQ(c.pool.queue_capacity, 64);
   EXPECT_EQ(c.heap_reserve_bytes, std::size_t{64} << 20);
   EXPECT_EQ(c.pool.solver_nice, 10);
+  EXPECT_EQ(c.pool.fast_spin.count(), 0) << "off unless asked for";
 }
 
 }  // namespace

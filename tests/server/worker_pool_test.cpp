@@ -6,6 +6,7 @@
 #include <dirent.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <fstream>
 #include <future>
 #include <mutex>
@@ -245,6 +246,54 @@ TEST(WorkerPool, DrainAnswersEveryQueuedAndRunningJobOfBothKinds) {
   pool.Drain();
   EXPECT_EQ(answered, 6);
   EXPECT_FALSE(pool.Submit(Job(testing::PaperRequest()), [](Plan) {})) << "closed after Drain";
+}
+
+// PoolConfig::fast_spin: a job submitted while an in-process thread polls is taken without a
+// wake-up, one submitted after the poll ended wakes a sleeping thread; none is lost or taken
+// twice (a lost wake-up shows as a job not done within 30 s, not as a hang), with polls that
+// outlast the gaps between jobs and with polls shorter than any gap.
+TEST(WorkerPool, PollingSolverThreadsMissNoJobAndTakeNoneTwice) {
+  for (const auto spin : {std::chrono::microseconds(3000), std::chrono::microseconds(1)}) {
+    PoolConfig c = Config(1, 2, 64);
+    c.fast_spin = spin;
+    WorkerPool pool(c);
+    constexpr int kJobs = 48;
+    std::vector<std::atomic<int>> calls(kJobs);
+    std::vector<std::promise<Status>> done(kJobs);
+    auto submit = [&](int i) {
+      Request r = testing::PaperRequest();
+      r.solver = "riccati";
+      r.goal[1] += 0.001 * i;
+      ASSERT_TRUE(pool.Submit(Job(r), [&, i](Plan p) {
+        if (calls[i]++ == 0) done[i].set_value(p.status);
+      }));
+    };
+    auto wait = [&](int i) {
+      auto f = done[i].get_future();
+      ASSERT_EQ(f.wait_for(30s), std::future_status::ready) << "job " << i << ", poll " << spin.count() << " us";
+      EXPECT_EQ(f.get(), Status::kOk);
+    };
+    // One at a time: each job after the first arrives while a thread polls (3 ms) or sleeps.
+    for (int i = 0; i < 16; ++i) {
+      submit(i);
+      wait(i);
+    }
+    // After a pause longer than any poll: the threads sleep and must be woken.
+    std::this_thread::sleep_for(20ms);
+    submit(16);
+    wait(16);
+    // A burst from four threads while both solver threads poll, solve or sleep.
+    std::vector<std::thread> submitters;
+    for (int t = 0; t < 4; ++t) {
+      submitters.emplace_back([&, t] {
+        for (int i = 17 + t; i < kJobs; i += 4) submit(i);
+      });
+    }
+    for (auto& t : submitters) t.join();
+    for (int i = 17; i < kJobs; ++i) wait(i);
+    pool.Drain();
+    for (int i = 0; i < kJobs; ++i) EXPECT_EQ(calls[i].load(), 1) << "job " << i;
+  }
 }
 
 }  // namespace
