@@ -73,32 +73,25 @@ TEST(Config, NegativeHeapReserveIsNamed) {
   std::remove(path.c_str());
 }
 
-TEST(Config, ASolverNiceOutsideZeroToNineteenIsNamed) {
-  for (const char* value : {"20", "-1"}) {
-    const std::string path = WriteTemp(std::string("[server]\nsolver_nice = ") + value + "\n");
-    ServerConfig c;
-    try {
-      LoadConfigFile(path, c);
-      ADD_FAILURE() << "expected an error for " << value;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("server.solver_nice"), std::string::npos) << e.what();
-    }
-    std::remove(path.c_str());
+/// `[server] key = value` is refused, with an error that names server.key.
+void ExpectServerKeyRefused(const std::string& key, const std::string& value) {
+  const std::string path = WriteTemp("[server]\n" + key + " = " + value + "\n");
+  ServerConfig c;
+  try {
+    LoadConfigFile(path, c);
+    ADD_FAILURE() << "expected an error for " << key << " = " << value;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server." + key), std::string::npos) << e.what();
   }
+  std::remove(path.c_str());
+}
+
+TEST(Config, ASolverNiceOutsideZeroToNineteenIsNamed) {
+  for (const char* value : {"20", "-1"}) ExpectServerKeyRefused("solver_nice", value);
 }
 
 TEST(Config, AFastSpinOutsideZeroToATenthOfASecondIsNamed) {
-  for (const char* value : {"100001", "-1"}) {
-    const std::string path = WriteTemp(std::string("[server]\nfast_spin_us = ") + value + "\n");
-    ServerConfig c;
-    try {
-      LoadConfigFile(path, c);
-      ADD_FAILURE() << "expected an error for " << value;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("server.fast_spin_us"), std::string::npos) << e.what();
-    }
-    std::remove(path.c_str());
-  }
+  for (const char* value : {"100001", "-1"}) ExpectServerKeyRefused("fast_spin_us", value);
   const std::string path = WriteTemp("[server]\nfast_spin_us = 300\n");
   ServerConfig c;
   LoadConfigFile(path, c);
