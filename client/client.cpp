@@ -25,7 +25,6 @@ namespace {
 constexpr dds_attach_t kStop = 1, kStatus = 2;
 // How often a waiting request checks that its server is still live (takeover latency).
 constexpr auto kMembershipCheck = std::chrono::milliseconds(50);
-
 constexpr size_t kMaxReplies = 4096;  // request ids remembered, oldest dropped first
 // Replanned plan ids whose newest revision (>= 1) is kept, least recently revised dropped
 // first: a client follows one plan at a time, and a K=1000 plan is ~150 kB (4096 of them

@@ -117,7 +117,7 @@ void WorkerPool::FastLoop() {
       // PoolConfig::fast_spin: a request that comes soon (a client asking again, the next
       // of a batch) is taken without a wake-up, and this core is not idle when it arrives.
       // Yielding, not spinning on the core: a thread woken on this core (a DDS receive
-      // thread, a client) runs at once; a pure spin delayed it (p99 0.63-0.77 against
+      // thread, a client) runs at once; a pure spin delayed it (p99 0.48-0.77 against
       // 0.39-0.44 ms for one start, README "Benchmarks").
       fast_polling_.fetch_add(1);
       const auto until = std::chrono::steady_clock::now() + config_.fast_spin;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file spin.hpp
-/// The one primitive of the bounded polling waits (ClientOptions::busy_wait,
-/// PoolConfig::fast_spin): a hint to the core that this thread is spinning.
+/// The spin-wait hint of the client's bounded poll for a reply (ClientOptions::busy_wait).
+/// (The server's solver threads poll with sched_yield instead: PoolConfig::fast_spin.)
 
 namespace tlqr::runtime {
 
