@@ -106,7 +106,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
       std::int64_t us = c.pool.fast_spin.count();
       s.Get("fast_spin_us", us);
       if (us > 100000) {  // negative values Get() refuses already
-        throw std::runtime_error(path + ": server.fast_spin_us: must be from 0 to 100000 (how long a "
+        throw std::runtime_error(path + ": server.fast_spin_us: must be from 0 to 100000 (the longest a "
                                  "solver thread polls for the next request; 0 = never)");
       }
       c.pool.fast_spin = std::chrono::microseconds(us);

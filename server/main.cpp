@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   app.add_option("--heap-reserve-bytes", c.heap_reserve_bytes,
                  "heap touched once at start, so that caches fill on resident pages (0 = none)");
   app.add_option("--fast-spin-us", fast_spin_us,
-                 "an in-process solver thread polls this long for the next request before it sleeps (0 = never)")
+                 "longest an in-process solver thread polls for the next request before it sleeps; it polls "
+                 "only while requests come that soon (0 = never)")
       ->check(CLI::Range(int64_t{0}, int64_t{100000}));
   app.add_option("--solver-nice", c.pool.solver_nice,
                  "how much nicer solver threads and workers run than the DDS threads (0..19)")

@@ -547,8 +547,9 @@ int Server::Run() {
   if (!s.plans.WaitForAcks(std::chrono::milliseconds(2000))) {
     spdlog::warn("some readers did not acknowledge the last plans");
   }
-  spdlog::info("stopped: {} requests, {} replies, {} solves, {} busy", s.requests_total.load(),
-               s.replies_total.load(), s.pool->solves(), s.busy_total.load());
+  spdlog::info("stopped: {} requests, {} replies, {} solves ({} in-process: {} woke a solver thread, "
+               "{} missed polls), {} busy", s.requests_total.load(), s.replies_total.load(), s.pool->solves(),
+               s.pool->fast_solves(), s.pool->fast_wakeups(), s.pool->poll_misses(), s.busy_total.load());
   return 0;
 }
 

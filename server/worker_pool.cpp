@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "adaptive_poll.hpp"
 #include "runtime/heap.hpp"
 #include "runtime/priority.hpp"
 #include "worker.hpp"
@@ -86,11 +87,11 @@ bool WorkerPool::Submit(SolveJob job, Done done) {
       return false;
     }
     if (fast) {
-      fast_queue_.push_back({std::move(job), std::move(done)});
+      fast_queue_.push_back({std::move(job), std::move(done), std::chrono::steady_clock::now()});
       fast_waiting = static_cast<int>(fast_queue_.size());
       fast_queued_.store(fast_waiting);
     } else {
-      queue_.push_back({std::move(job), std::move(done)});
+      queue_.push_back({std::move(job), std::move(done), {}});
     }
   }
   if (!fast) {
@@ -110,30 +111,43 @@ void WorkerPool::FastLoop() {
   // threads on top of it oversubscribe the cores and add hand-offs to a 0.15 ms solve).
   config.solver_threads = 1;
   Planner planner(config);
-  bool poll = false;  // not before the first job
+  using Clock = std::chrono::steady_clock;
+  AdaptivePoll adaptive(config_.fast_spin);
   while (true) {
     Item item;
-    if (poll && config_.fast_spin.count() > 0) {
-      // PoolConfig::fast_spin: a request that comes soon (a client asking again, the next
-      // of a batch) is taken without a wake-up, and this core is not idle when it arrives.
-      // Yielding, not spinning on the core: a thread woken on this core (a DDS receive
-      // thread, a client) runs at once; a pure spin delayed it (p99 0.48-0.77 against
-      // 0.39-0.44 ms for one start, README "Benchmarks").
+    const auto idle_from = Clock::now();
+    const auto poll = adaptive.poll();
+    if (poll.count() > 0) {
+      // A request that comes soon (a client asking again, the next of a batch) is taken
+      // without a wake-up, and this core is not idle when it arrives. Yielding, not spinning
+      // on the core: a thread woken on this core (a DDS receive thread, a client) runs at
+      // once; a pure spin delayed it (p99 0.48-0.77 against 0.39-0.44 ms for one start,
+      // README "Benchmarks").
       fast_polling_.fetch_add(1);
-      const auto until = std::chrono::steady_clock::now() + config_.fast_spin;
-      while (fast_queued_.load() == 0 && std::chrono::steady_clock::now() < until) sched_yield();
+      const auto until = idle_from + poll;
+      while (fast_queued_.load() == 0 && Clock::now() < until) sched_yield();
       fast_polling_.fetch_sub(1);
     }
-    poll = true;
+    bool slept = false;
     {
       std::unique_lock lock(mutex_);
-      fast_changed_.wait(lock, [this] { return closed_ || !fast_queue_.empty(); });
+      while (!closed_ && fast_queue_.empty()) {
+        slept = true;
+        fast_changed_.wait(lock);
+      }
       if (fast_queue_.empty()) return;
       item = std::move(fast_queue_.front());
       fast_queue_.pop_front();
       fast_queued_.store(static_cast<int>(fast_queue_.size()));
       ++running_;
       ++fast_running_;
+    }
+    // When the job came, not when this thread woke: a thread slow to be scheduled (busy
+    // cores) must not read as jobs coming late.
+    adaptive.Learn(item.queued - idle_from, !slept);
+    if (slept) {
+      fast_wakeups_.fetch_add(1, std::memory_order_relaxed);
+      if (poll.count() > 0) poll_misses_.fetch_add(1, std::memory_order_relaxed);
     }
     Plan plan;
     bool hand_over = false;

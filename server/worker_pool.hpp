@@ -37,13 +37,14 @@ struct PoolConfig {
   /// other threads (runtime/priority.hpp): a DDS thread woken for a reply or a request is
   /// not queued behind a solve.
   int solver_nice = 10;
-  /// An in-process solver thread that finished a job polls (yielding the core to any other
-  /// runnable thread) this long for the next one before it sleeps: a request arriving
-  /// meanwhile needs no wake-up. One start at K=20 over DDS with 300 us: e2e p50 0.22-0.23 ms
-  /// against 0.32-0.35 without (README "Benchmarks"). The price: up to this much CPU after
-  /// each job, and on cores shared with other busy processes the polling threads get in
-  /// their way. 0 (the default) = sleep at once; for servers with cores of their own.
-  std::chrono::microseconds fast_spin{0};
+  /// The longest an in-process solver thread that finished a job polls (yielding the core to
+  /// any other runnable thread) for the next one before it sleeps: a request arriving
+  /// meanwhile needs no wake-up. Each thread learns its own poll from when jobs came
+  /// (adaptive_poll.hpp): it polls only while requests follow each other within this long (a
+  /// client asking again, a batch); an idle or sparsely used server, or one with a queue,
+  /// does not poll. One start at K=20 over DDS: e2e p50 ~0.22 ms against ~0.33 without polls
+  /// (README "Benchmarks"). 0 = never poll.
+  std::chrono::microseconds fast_spin{300};
   PlannerConfig planner;
 };
 
@@ -71,6 +72,11 @@ class WorkerPool {
   bool InProcess(const Request& request) const;
   /// Jobs solved in-process so far (part of solves()).
   std::uint64_t fast_solves() const { return fast_solves_.load(); }
+  /// In-process jobs for which a sleeping thread had to be woken (the others were waiting
+  /// already or came while a thread polled: PoolConfig::fast_spin).
+  std::uint64_t fast_wakeups() const { return fast_wakeups_.load(); }
+  /// Polls that ended without a job (the thread then slept).
+  std::uint64_t poll_misses() const { return poll_misses_.load(); }
   int capacity() const { return config_.queue_capacity; }
   int queued() const;
   int running() const { return running_.load(); }
@@ -81,6 +87,7 @@ class WorkerPool {
   struct Item {
     SolveJob job;
     Done done;
+    std::chrono::steady_clock::time_point queued;  ///< in-process jobs (AdaptivePoll)
   };
   Plan SolveOne(class WorkerProcess& worker, const SolveJob& job);
   void FastLoop();
@@ -98,7 +105,7 @@ class WorkerPool {
   std::atomic<int> fast_queued_{0};       ///< fast_queue_.size(), for the polling threads
   std::atomic<int> fast_polling_{0};      ///< in-process threads polling (PoolConfig::fast_spin)
   std::atomic<int> running_{0};
-  std::atomic<std::uint64_t> solves_{0}, fast_solves_{0};
+  std::atomic<std::uint64_t> solves_{0}, fast_solves_{0}, fast_wakeups_{0}, poll_misses_{0};
   std::vector<std::thread> threads_;
   std::vector<std::thread> fast_threads_;
 };

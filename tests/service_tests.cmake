@@ -14,6 +14,7 @@ tlqr_add_gtest(server_test
   SOURCES ${_svc}/server/codec_test.cpp ${_svc}/server/request_cache_test.cpp
           ${_svc}/server/config_test.cpp ${_svc}/server/monitor_test.cpp
           ${_svc}/server/worker_pool_test.cpp
+          ${_svc}/server/adaptive_poll_test.cpp
           ${_svc}/server/plan_store_test.cpp
   LIBS tlqr_server_lib)
 target_compile_definitions(server_test PRIVATE

@@ -92,10 +92,10 @@ TEST(Config, ASolverNiceOutsideZeroToNineteenIsNamed) {
 
 TEST(Config, AFastSpinOutsideZeroToATenthOfASecondIsNamed) {
   for (const char* value : {"100001", "-1"}) ExpectServerKeyRefused("fast_spin_us", value);
-  const std::string path = WriteTemp("[server]\nfast_spin_us = 300\n");
+  const std::string path = WriteTemp("[server]\nfast_spin_us = 0\n");
   ServerConfig c;
   LoadConfigFile(path, c);
-  EXPECT_EQ(c.pool.fast_spin.count(), 300);
+  EXPECT_EQ(c.pool.fast_spin.count(), 0) << "0 turns the polls off";
   std::remove(path.c_str());
 }
 
@@ -105,7 +105,7 @@ TEST(Config, TheShippedExampleLoads) {
   EXPECT_EQ(c.pool.queue_capacity, 64);
   EXPECT_EQ(c.heap_reserve_bytes, std::size_t{64} << 20);
   EXPECT_EQ(c.pool.solver_nice, 10);
-  EXPECT_EQ(c.pool.fast_spin.count(), 0) << "off unless asked for";
+  EXPECT_EQ(c.pool.fast_spin.count(), 300) << "adaptive polls of at most 0.3 ms unless told otherwise";
 }
 
 }  // namespace

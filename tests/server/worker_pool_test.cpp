@@ -296,5 +296,52 @@ TEST(WorkerPool, PollingSolverThreadsMissNoJobAndTakeNoneTwice) {
   }
 }
 
+// PoolConfig::fast_spin adapts: a thread polls while jobs follow each other closely and stops
+// polling when they come further apart than the longest poll. The close jobs come 1 ms apart,
+// after the thread has gone to sleep unless it polls; with a fixed poll every one of the
+// sparse jobs would cost a full (missed) poll.
+TEST(WorkerPool, SolverThreadsPollOnlyWhileJobsComeSoon) {
+  PoolConfig c = Config(1, 1, 64);
+  c.fast_spin = std::chrono::microseconds(20000);
+  WorkerPool pool(c);
+  auto solve = [&](int i, std::chrono::milliseconds gap) {
+    std::this_thread::sleep_for(gap);
+    Request r = testing::PaperRequest();
+    r.solver = "riccati";
+    r.goal[1] += 0.0001 * i;
+    std::promise<Status> done;
+    auto f = done.get_future();
+    ASSERT_TRUE(pool.Submit(Job(r), [&](Plan p) { done.set_value(p.status); }));
+    ASSERT_EQ(f.wait_for(30s), std::future_status::ready) << "job " << i;
+    EXPECT_EQ(f.get(), Status::kOk);
+  };
+  // 1 ms apart: from no poll to one that catches the next job (25 us, doubled per sleep).
+  constexpr int kClose = 40;
+  for (int i = 0; i < kClose; ++i) solve(i, 1ms);
+  const std::uint64_t wakeups = pool.fast_wakeups();
+  EXPECT_LE(wakeups, kClose / 2u) << "the thread did not learn to poll for jobs 1 ms apart ("
+                                  << pool.poll_misses() << " missed polls)";
+  // Further apart than the longest poll: one missed poll, then none.
+  const std::uint64_t misses = pool.poll_misses();
+  for (int i = 0; i < 6; ++i) solve(kClose + i, 60ms);
+  EXPECT_LE(pool.poll_misses() - misses, 1u) << "the thread kept polling for jobs 60 ms apart";
+  // And it learns again once they come close.
+  const std::uint64_t sparse_wakeups = pool.fast_wakeups();
+  for (int i = 0; i < kClose; ++i) solve(100 + i, 1ms);
+  EXPECT_LE(pool.fast_wakeups() - sparse_wakeups, kClose / 2u) << "the thread did not learn again";
+  // 0 turns polling off.
+  PoolConfig off = Config(1, 1, 64);
+  off.fast_spin = std::chrono::microseconds(0);
+  WorkerPool quiet(off);
+  for (int i = 0; i < 8; ++i) {
+    Request r = testing::PaperRequest();
+    r.solver = "riccati";
+    std::promise<void> done;
+    ASSERT_TRUE(quiet.Submit(Job(r), [&](Plan) { done.set_value(); }));
+    ASSERT_EQ(done.get_future().wait_for(30s), std::future_status::ready);
+  }
+  EXPECT_EQ(quiet.poll_misses(), 0u);
+}
+
 }  // namespace
 }  // namespace tlqr::server
