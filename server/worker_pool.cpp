@@ -55,11 +55,13 @@ WorkerPool::WorkerPool(PoolConfig config) : config_(std::move(config)) {
       }
     });
   }
+  for (int i = 0; i < fast; ++i) sleepers_.push_back(std::make_unique<Sleeper>());
+  asleep_.reserve(fast);
   for (int i = 0; i < fast; ++i) {
-    fast_threads_.emplace_back([this, reserve] {
+    fast_threads_.emplace_back([this, reserve, me = sleepers_[i].get()] {
       runtime::LowerThreadPriority(config_.solver_nice);
       runtime::ReserveHeap(reserve);
-      FastLoop();
+      FastLoop(*me);
     });
   }
   spdlog::info("worker pool: {} solver processes, {} in-process Riccati threads, queue capacity {}, "
@@ -80,7 +82,7 @@ bool WorkerPool::InProcess(const Request& r) const {
 
 bool WorkerPool::Submit(SolveJob job, Done done) {
   const bool fast = InProcess(job.request);
-  int fast_waiting = 0;
+  Sleeper* wake = nullptr;
   {
     std::lock_guard lock(mutex_);
     if (closed_ || static_cast<int>(queue_.size() + fast_queue_.size()) >= config_.queue_capacity) {
@@ -88,23 +90,25 @@ bool WorkerPool::Submit(SolveJob job, Done done) {
     }
     if (fast) {
       fast_queue_.push_back({std::move(job), std::move(done), std::chrono::steady_clock::now()});
-      fast_waiting = static_cast<int>(fast_queue_.size());
-      fast_queued_.store(fast_waiting);
+      const int waiting = static_cast<int>(fast_queue_.size());
+      fast_queued_.store(waiting);
+      // No polling thread will take this job (FastLoop): wake the thread that fell asleep
+      // last. A thread that stops polling after this read locks the mutex and finds the job.
+      if (waiting > fast_polling_.load() && !asleep_.empty()) {
+        wake = asleep_.back();
+        asleep_.pop_back();
+        wake->woken = true;
+      }
     } else {
       queue_.push_back({std::move(job), std::move(done), {}});
     }
   }
-  if (!fast) {
-    changed_.notify_one();
-  } else if (fast_waiting > fast_polling_.load()) {
-    // No polling thread will take this job (FastLoop): wake a sleeping one. A thread that
-    // stops polling after this read locks the mutex and finds the job itself.
-    fast_changed_.notify_one();
-  }
+  if (!fast) changed_.notify_one();
+  if (wake) wake->wake.notify_one();
   return true;
 }
 
-void WorkerPool::FastLoop() {
+void WorkerPool::FastLoop(Sleeper& me) {
   PlannerConfig config = config_.planner;
   config.ipopt = false;  // an "auto" solve that needs Ipopt goes on to a worker
   // The pool already runs one solve per core: a request's starts stay on this thread (start
@@ -117,7 +121,11 @@ void WorkerPool::FastLoop() {
     Item item;
     const auto idle_from = Clock::now();
     const auto poll = adaptive.poll();
-    if (poll.count() > 0) {
+    // Only while nothing else is solved: then the other cores are idle and a poll takes
+    // nothing from anyone. Beside a running solve (two clients on two cores) a poll takes
+    // a core from the clients and DDS threads (1 -> 2 clients: 1.58-1.76x instead of 1.86-1.98x).
+    const bool polls = poll.count() > 0 && running_.load() == 0;
+    if (polls) {
       // A request that comes soon (a client asking again, the next of a batch) is taken
       // without a wake-up, and this core is not idle when it arrives. Yielding, not spinning
       // on the core: a thread woken on this core (a DDS receive thread, a client) runs at
@@ -125,7 +133,7 @@ void WorkerPool::FastLoop() {
       // README "Benchmarks").
       fast_polling_.fetch_add(1);
       const auto until = idle_from + poll;
-      while (fast_queued_.load() == 0 && Clock::now() < until) sched_yield();
+      while (fast_queued_.load() == 0 && running_.load() == 0 && Clock::now() < until) sched_yield();
       fast_polling_.fetch_sub(1);
     }
     bool slept = false;
@@ -133,7 +141,10 @@ void WorkerPool::FastLoop() {
       std::unique_lock lock(mutex_);
       while (!closed_ && fast_queue_.empty()) {
         slept = true;
-        fast_changed_.wait(lock);
+        me.woken = false;
+        asleep_.push_back(&me);
+        me.wake.wait(lock, [&] { return me.woken || closed_; });
+        if (!me.woken) asleep_.erase(std::find(asleep_.begin(), asleep_.end(), &me));
       }
       if (fast_queue_.empty()) return;
       item = std::move(fast_queue_.front());
@@ -147,7 +158,7 @@ void WorkerPool::FastLoop() {
     adaptive.Learn(item.queued - idle_from, !slept);
     if (slept) {
       fast_wakeups_.fetch_add(1, std::memory_order_relaxed);
-      if (poll.count() > 0) poll_misses_.fetch_add(1, std::memory_order_relaxed);
+      if (polls) poll_misses_.fetch_add(1, std::memory_order_relaxed);
     }
     Plan plan;
     bool hand_over = false;
@@ -187,13 +198,18 @@ void WorkerPool::Close() {
     closed_ = true;
   }
   changed_.notify_all();
-  fast_changed_.notify_all();
+  for (auto& s : sleepers_) s->wake.notify_one();
 }
 
 void WorkerPool::Drain() {
   Close();
   std::unique_lock lock(mutex_);
   idle_.wait(lock, [this] { return queue_.empty() && fast_queue_.empty() && running_ == 0; });
+}
+
+int WorkerPool::fast_asleep() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(asleep_.size());
 }
 
 int WorkerPool::queued() const {

@@ -14,6 +14,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -41,8 +42,8 @@ struct PoolConfig {
   /// any other runnable thread) for the next one before it sleeps: a request arriving
   /// meanwhile needs no wake-up. Each thread learns its own poll from when jobs came
   /// (adaptive_poll.hpp): it polls only while requests follow each other within this long (a
-  /// client asking again, a batch); an idle or sparsely used server, or one with a queue,
-  /// does not poll. One start at K=20 over DDS: e2e p50 ~0.22 ms against ~0.33 without polls
+  /// client asking again, a batch), and only while no other job is being solved (the other
+  /// cores idle); an idle or sparsely used server, or one with a queue, does not poll. One start at K=20 over DDS: e2e p50 ~0.22 ms against ~0.33 without polls
   /// (README "Benchmarks"). 0 = never poll.
   std::chrono::microseconds fast_spin{300};
   PlannerConfig planner;
@@ -79,6 +80,8 @@ class WorkerPool {
   std::uint64_t poll_misses() const { return poll_misses_.load(); }
   int capacity() const { return config_.queue_capacity; }
   int queued() const;
+  /// In-process threads asleep (not solving, not polling).
+  int fast_asleep() const;
   int running() const { return running_.load(); }
   /// Jobs a worker finished (not counting deaths and timeouts).
   std::uint64_t solves() const { return solves_.load(); }
@@ -90,13 +93,18 @@ class WorkerPool {
     std::chrono::steady_clock::time_point queued;  ///< in-process jobs (AdaptivePoll)
   };
   Plan SolveOne(class WorkerProcess& worker, const SolveJob& job);
-  void FastLoop();
+  struct Sleeper;
+  void FastLoop(Sleeper& me);
   bool WorkersMayExit() const { return closed_ && queue_.empty() && fast_queue_.empty() && fast_running_ == 0; }
 
   PoolConfig config_;
   mutable std::mutex mutex_;
   std::condition_variable changed_;       ///< worker threads: a job for them, or closed
-  std::condition_variable fast_changed_;  ///< in-process threads: a job for them, or closed
+  /// An in-process thread asleep: woken alone, for a job (Submit) or to exit (Close).
+  struct Sleeper {
+    std::condition_variable wake;
+    bool woken = false;  ///< under mutex_
+  };
   std::condition_variable idle_;          ///< a job finished (Drain)
   std::deque<Item> queue_;                ///< for the worker processes
   std::deque<Item> fast_queue_;           ///< for the in-process threads
@@ -108,6 +116,12 @@ class WorkerPool {
   std::atomic<std::uint64_t> solves_{0}, fast_solves_{0}, fast_wakeups_{0}, poll_misses_{0};
   std::vector<std::thread> threads_;
   std::vector<std::thread> fast_threads_;
+  std::vector<std::unique_ptr<Sleeper>> sleepers_;  ///< one per in-process thread
+  /// The in-process threads asleep, the one that fell asleep last on top: Submit wakes that
+  /// one (its caches are warm, and a thread that gets one client's requests in turn sees
+  /// their true gaps and learns to poll for them; a condition variable wakes the longest
+  /// asleep, so two threads would take turns and each see twice the gap). Under mutex_.
+  std::vector<Sleeper*> asleep_;
 };
 
 }  // namespace tlqr::server

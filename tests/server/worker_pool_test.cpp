@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <map>
 #include <future>
 #include <mutex>
 #include <sstream>
@@ -341,6 +342,32 @@ TEST(WorkerPool, SolverThreadsPollOnlyWhileJobsComeSoon) {
     ASSERT_EQ(done.get_future().wait_for(30s), std::future_status::ready);
   }
   EXPECT_EQ(quiet.poll_misses(), 0u);
+}
+
+// A job wakes the in-process thread that fell asleep last (WorkerPool::asleep_), not the one
+// asleep longest: one job at a time, each once every thread is asleep, all go to the same
+// thread. (A condition variable shared by the threads had them take turns.)
+TEST(WorkerPool, AJobWakesTheThreadThatFellAsleepLast) {
+  PoolConfig c = Config(1, 3, 64);
+  c.fast_spin = std::chrono::microseconds(0);  // every job needs a wake-up
+  WorkerPool pool(c);
+  std::map<std::thread::id, int> by_thread;
+  constexpr int kJobs = 20;
+  for (int i = 0; i < kJobs; ++i) {
+    const auto give_up = Clock::now() + 30s;
+    while (pool.fast_asleep() < 3 && Clock::now() < give_up) std::this_thread::sleep_for(100us);
+    ASSERT_EQ(pool.fast_asleep(), 3) << "before job " << i;
+    Request r = testing::PaperRequest();
+    r.solver = "riccati";
+    std::promise<std::thread::id> done;
+    ASSERT_TRUE(pool.Submit(Job(r), [&](Plan) { done.set_value(std::this_thread::get_id()); }));
+    auto f = done.get_future();
+    ASSERT_EQ(f.wait_for(30s), std::future_status::ready) << "job " << i;
+    ++by_thread[f.get()];
+  }
+  int most = 0;
+  for (const auto& [id, n] : by_thread) most = std::max(most, n);
+  EXPECT_EQ(most, kJobs) << by_thread.size() << " threads took the jobs";
 }
 
 }  // namespace
