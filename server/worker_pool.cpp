@@ -122,8 +122,8 @@ void WorkerPool::FastLoop(Sleeper& me) {
     const auto idle_from = Clock::now();
     const auto poll = adaptive.poll();
     // Only while nothing else is solved: then the other cores are idle and a poll takes
-    // nothing from anyone. Beside a running solve (two clients on two cores) a poll takes
-    // a core from the clients and DDS threads (1 -> 2 clients: 1.58-1.76x instead of 1.86-1.98x).
+    // nothing from anyone; beside a running solve (two clients on two cores) it would take a
+    // core from the clients and the DDS threads.
     const bool polls = poll.count() > 0 && running_.load() == 0;
     if (polls) {
       // A request that comes soon (a client asking again, the next of a batch) is taken
