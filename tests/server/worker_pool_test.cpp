@@ -9,6 +9,7 @@
 #include <atomic>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <future>
 #include <mutex>
 #include <sstream>
@@ -310,9 +311,9 @@ TEST(WorkerPool, SolverThreadsPollOnlyWhileJobsComeSoon) {
     Request r = testing::PaperRequest();
     r.solver = "riccati";
     r.goal[1] += 0.0001 * i;
-    std::promise<Status> done;
-    auto f = done.get_future();
-    ASSERT_TRUE(pool.Submit(Job(r), [&](Plan p) { done.set_value(p.status); }));
+    auto done = std::make_shared<std::promise<Status>>();  // outlives a failed wait
+    auto f = done->get_future();
+    ASSERT_TRUE(pool.Submit(Job(r), [done](Plan p) { done->set_value(p.status); }));
     ASSERT_EQ(f.wait_for(30s), std::future_status::ready) << "job " << i;
     EXPECT_EQ(f.get(), Status::kOk);
   };
@@ -337,9 +338,10 @@ TEST(WorkerPool, SolverThreadsPollOnlyWhileJobsComeSoon) {
   for (int i = 0; i < 8; ++i) {
     Request r = testing::PaperRequest();
     r.solver = "riccati";
-    std::promise<void> done;
-    ASSERT_TRUE(quiet.Submit(Job(r), [&](Plan) { done.set_value(); }));
-    ASSERT_EQ(done.get_future().wait_for(30s), std::future_status::ready);
+    auto done = std::make_shared<std::promise<void>>();
+    auto f = done->get_future();
+    ASSERT_TRUE(quiet.Submit(Job(r), [done](Plan) { done->set_value(); }));
+    ASSERT_EQ(f.wait_for(30s), std::future_status::ready);
   }
   EXPECT_EQ(quiet.poll_misses(), 0u);
 }
@@ -359,9 +361,9 @@ TEST(WorkerPool, AJobWakesTheThreadThatFellAsleepLast) {
     ASSERT_EQ(pool.fast_asleep(), 3) << "before job " << i;
     Request r = testing::PaperRequest();
     r.solver = "riccati";
-    std::promise<std::thread::id> done;
-    ASSERT_TRUE(pool.Submit(Job(r), [&](Plan) { done.set_value(std::this_thread::get_id()); }));
-    auto f = done.get_future();
+    auto done = std::make_shared<std::promise<std::thread::id>>();
+    auto f = done->get_future();
+    ASSERT_TRUE(pool.Submit(Job(r), [done](Plan) { done->set_value(std::this_thread::get_id()); }));
     ASSERT_EQ(f.wait_for(30s), std::future_status::ready) << "job " << i;
     ++by_thread[f.get()];
   }
