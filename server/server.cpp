@@ -143,6 +143,25 @@ struct Server::Impl {
 
   /// Writes a plan and records it in this server's own store (its plan reader does not get
   /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
+  /// The plan writer keeps all and is reliable: a write blocks up to its max_blocking (1 s)
+  /// while the data its readers have not acknowledged passes Cyclone's WhcHigh, then fails
+  /// with a timeout. Under heavy loss the acknowledgements can lag for longer
+  /// (reliability.burst_loss at 20 % loss: about one run in six), and a reply given up then
+  /// was lost for good. So a full writer is written to again, for up to 60 s.
+  void WriteAgainWhileFull(const tlqr_idl_Plan& sample, const dds::PlanMessage& m, const char* what) {
+    const auto give_up = Clock::now() + std::chrono::seconds(60);
+    for (int attempt = 1;; ++attempt) {
+      try {
+        plans.Write(sample);
+        return;
+      } catch (const dds::Error& e) {
+        if (e.code() != DDS_RETCODE_TIMEOUT || Clock::now() >= give_up) throw;
+        spdlog::warn("{} to {}/{}: the plan writer is full (readers have not acknowledged its "
+                     "data); writing again (attempt {})", what, m.client_id, m.request_id, attempt + 1);
+      }
+    }
+  }
+
   void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
     if (t_in_intake) {
       {
@@ -157,7 +176,7 @@ struct Server::Impl {
       std::lock_guard lock(written_mutex);
       written[m->client_id] = now;
     }
-    plans.Write(dds::PlanSample(*m).get());
+    WriteAgainWhileFull(dds::PlanSample(*m).get(), *m, what);
     ++replies_total;
     store.Add(m, now);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,

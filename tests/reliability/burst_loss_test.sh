@@ -5,6 +5,10 @@
 # Internal/Test/XmitLossiness: no root, no namespaces). Every request must get its reply.
 # With the plan writer at keep-last 1 per client id, an unacknowledged reply was replaced by
 # the next one to the same client and never retransmitted (32-41 of 200 lost at 20 %).
+# A reply the server gave up when its writer stayed full (dds_write: Timeout, about one run
+# in six on 2026-12-17, in the code of that morning too) was lost; the server now writes it
+# again (server.cpp WriteAgainWhileFull). Known, not understood: in about one run in ten a
+# reply still never comes, with no error at the server (README "Known weaknesses").
 # The server is stopped by pid in the trap.
 #   burst_loss_test.sh --server BIN --load-gen BIN --config XML --domain N --log-dir DIR --request REQ
 set -euo pipefail
