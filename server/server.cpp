@@ -141,8 +141,6 @@ struct Server::Impl {
     return owner == config.server_id || owner.empty();  // empty: none live (draining), say busy
   }
 
-  /// Writes a plan and records it in this server's own store (its plan reader does not get
-  /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
   /// The plan writer keeps all and is reliable: a write blocks up to its max_blocking (1 s)
   /// while the data its readers have not acknowledged passes Cyclone's WhcHigh, then fails
   /// with a timeout. Under heavy loss the acknowledgements can lag for longer
@@ -162,6 +160,8 @@ struct Server::Impl {
     }
   }
 
+  /// Writes a plan and records it in this server's own store (its plan reader does not get
+  /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
   void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
     if (t_in_intake) {
       {
