@@ -7,6 +7,8 @@ bool PlanStore::Add(dds::PlanMessage plan, Clock::time_point now) {
 }
 
 bool PlanStore::Add(std::shared_ptr<const dds::PlanMessage> p, Clock::time_point now) {
+  // The answer to a sample whose ids no client can have (a refusal): nothing to keep.
+  if (HasOverlongIds(*p)) return true;
   std::lock_guard lock(mutex_);
   Client& c = clients_[p->client_id];
   c.active = now;

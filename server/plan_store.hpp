@@ -29,8 +29,15 @@
 
 #include "tlqr/protocol/messages.hpp"
 #include "tlqr/protocol/reply_fence.hpp"
+#include "tlqr/types/limits.hpp"
 
 namespace tlqr::server {
+
+/// A plan for a client id or request id longer than kMaxIdLength: the refusal of a sample no
+/// client can have sent twice (docs/protocol.md, Limits). Servers keep nothing of it.
+inline bool HasOverlongIds(const dds::PlanMessage& m) {
+  return m.client_id.size() > kMaxIdLength || m.request_id.size() > kMaxIdLength;
+}
 
 class PlanStore {
  public:

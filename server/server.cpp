@@ -208,12 +208,22 @@ struct Server::Impl {
       return;
     }
     const auto now = Clock::now();
-    {
+    // A reply to a sample whose ids break their limit (docs/protocol.md, Limits): no client
+    // can have such an id, so nothing of it is kept: not in the store, and its plan instance
+    // is unregistered once written (else the writer would keep it, ids and all, for late
+    // joiners: a megabyte per distinct over-long id, for as long as the client looks active).
+    const bool keep = !HasOverlongIds(*m);
+    if (keep) {
       std::lock_guard lock(written_mutex);
       written[m->client_id] = now;
     }
-    WriteAgainWhileFull(dds::PlanSample(*m).get(), *m, what);
+    const dds::PlanSample sample(*m);
+    WriteAgainWhileFull(sample.get(), *m, what);
     ++replies_total;
+    if (!keep) {
+      plans.Unregister(sample.get());
+      return;
+    }
     store.Add(m, now);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
                   ToString(m->plan.status), m->plan.plan_id, m->target_epoch);

@@ -73,3 +73,14 @@ add_test(NAME reliability.burst_loss
           --config ${rel_config} --domain 222 --log-dir ${rel_logs}/burst_loss
           --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.burst_loss PROPERTIES LABELS reliability TIMEOUT 120)
+
+# The raw-wire hostile suite: a foreign integrator's view, with only the Cyclone C API and the
+# idlc-generated types (no client library, no JSON, no mapping code). Its server runs on a
+# domain of the test pool (tests/support/dds_domain.hpp).
+add_executable(raw_wire_test raw_wire_test.cpp support/process.cpp)
+target_include_directories(raw_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(raw_wire_test PRIVATE tlqr_idl GTest::gtest tlqr_warnings)
+add_test(NAME reliability.raw_wire COMMAND raw_wire_test)
+set_tests_properties(reliability.raw_wire PROPERTIES
+  LABELS reliability TIMEOUT 600
+  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")

@@ -499,9 +499,13 @@ RequestMessage ToRequestMessage(const tlqr_idl_PlanRequest& s) {
 
 PlanSample::PlanSample(const PlanMessage& m) {
   PlanMessage::VisitFields(m, ToSample(sample_, &storage_));
-  // The embedded request carries the reply's ids and no warm start (it echoes what was planned).
-  sample_.request.client_id = sample_.client_id;
-  sample_.request.request_id = sample_.request_id;
+  // The embedded request carries the reply's ids and no warm start (it echoes what was
+  // planned). A refusal echoes nothing (an empty request): its ids stay empty there too, so
+  // that a reply carries an over-long id once, not twice (docs/protocol.md, Limits).
+  if (!m.request.model.empty()) {
+    sample_.request.client_id = sample_.client_id;
+    sample_.request.request_id = sample_.request_id;
+  }
   sample_.request.has_warm_start = false;
 }
 
