@@ -2,6 +2,7 @@
 // unset optionals stay unset, and inconsistent samples are refused with the field's name.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -306,6 +307,19 @@ TEST(Mapping, ThePlanSampleHasTheIdlLayout) {
   EXPECT_EQ(s.noise_sigma, 0.015);
   EXPECT_EQ(s.trigger_error, 21.5);
   EXPECT_EQ(s.solves_total, 35u);
+}
+
+// A refusal echoes no request: its embedded request stays empty, ids included, so that a
+// reply to an over-long id carries that id once (docs/protocol.md, Limits).
+TEST(Mapping, ARefusalsEmbeddedRequestCarriesNoIds) {
+  PlanMessage in;
+  in.client_id = std::string(1000, 'c');
+  in.request_id = std::string(1000, 'r');
+  in.plan = Plan::Failure(Status::kInvalidRequest, "client_id: is 1000 characters long; give at most 128 characters");
+  const PlanSample sample(in);
+  EXPECT_EQ(std::strlen(sample.get().client_id), 1000u);
+  EXPECT_STREQ(sample.get().request.client_id, "");
+  EXPECT_STREQ(sample.get().request.request_id, "");
 }
 
 TEST(Mapping, FailuresSurviveTheSampleWithTheirParts) {
