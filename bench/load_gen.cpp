@@ -47,7 +47,7 @@ struct Options {
   int server_pid = 0;
   int min_ok = 1;
   int resend_ms = 0;  ///< resend (same id) when no reply came this long; 0 = never
-  std::string request_path, json_path;
+  std::string request_path, json_path, client_prefix;
 };
 
 struct Totals {
@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
   app.add_option("--resend-ms", o.resend_ms, "resend the same request id after this long without a reply (0 = never)");
   app.add_option("--request", o.request_path, "request JSON (default: the paper scenario)");
   app.add_option("--json", o.json_path, "also write the report here");
+  app.add_option("--client-id-prefix", o.client_prefix, "client ids are this + 0, 1, ... (default load-<pid>-)");
   app.add_option("--dds-config", domain.config_file);
   app.add_option("--domain", domain.domain);
   CLI11_PARSE(app, argc, argv);
@@ -236,7 +237,7 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<client::Client>> clients;
     for (int i = 0; i < o.clients; ++i) {
       clients.push_back(std::make_unique<client::Client>(
-          participant, client::ClientOptions{"load-" + std::to_string(getpid()) + "-" + std::to_string(i)}));
+          participant, client::ClientOptions{(o.client_prefix.empty() ? "load-" + std::to_string(getpid()) + "-" : o.client_prefix) + std::to_string(i)}));
     }
     const auto discovery_start = Clock::now();
     for (auto& c : clients) {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "tlqr/dds/mapping.hpp"
+#include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/protocol/reply_fence.hpp"
 #include "tlqr/dds/server_directory.hpp"
 #include "tlqr/dds/topics.hpp"
@@ -136,7 +137,9 @@ struct Client::Impl {
     // Filters on this client's own topic objects: other clients' plans never reach us.
     plan_topic.SetFilter(&SameClient<tlqr_idl_Plan>, &id);
     event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
-    plans.emplace(p, plan_topic, dds::qos::PlanReader());
+    // The default partition and this client's own (servers with client partitions write
+    // its plans there: docs/protocol.md, Client partitions).
+    plans.emplace(p, plan_topic, dds::qos::PlanReader().Partitions(dds::PlanReaderPartitions(id)));
     events.emplace(p, event_topic, dds::qos::ReplanEvent());
     // Plans and events are taken on Cyclone's delivering thread: a waiting caller is woken
     // straight from there (a thread of ours in between costs a wake-up per reply).

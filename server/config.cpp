@@ -218,6 +218,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     Section s(root, "dds", path, lines);
     s.Get("domain", c.dds.domain);
     s.Get("config", c.dds.config_file);
+    s.Get("client_partitions", c.client_partitions);
     s.RejectUnknown();
   }
   {

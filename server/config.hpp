@@ -25,6 +25,8 @@ struct MonitorConfig {
   /// skipped too ("cool-down"); 0 = none.
   std::chrono::milliseconds cooldown{0};
   std::chrono::milliseconds replan_deadline{2000};  ///< solve budget of a replan
+  /// Revisions in the client's partition (set from ServerConfig::client_partitions).
+  bool client_partitions = false;
 };
 
 struct ServerConfig {
@@ -40,6 +42,10 @@ struct ServerConfig {
   std::size_t heap_reserve_bytes = 64u << 20;
   MonitorConfig monitor;
   bool monitor_only = false;       ///< no request service: only the replanning monitor
+  /// Each client's plans in its own partition, "tlqr/client/<client id>" (docs/protocol.md,
+  /// "Client partitions"): with DDS Security permissions, an identity then reads only its
+  /// own plans. Off: every plan in the default partition (any plan reader reads them).
+  bool client_partitions = false;
   std::string log_level = "info";  ///< one of kLogLevels
   std::chrono::milliseconds status_period{500};  ///< tlqr/server_status publication
   /// Scale-out (docs/protocol.md): the liveliness lease of this server's status writer; peers drop

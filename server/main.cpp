@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
   setting("dds.config", app.add_option("--dds-config", c.dds.config_file,
                                        "Cyclone DDS XML (else CYCLONEDDS_URI, else built-in loopback)"));
   setting("dds.domain", app.add_option("--domain", c.dds.domain, "DDS domain id (0..232)"));
+  setting("dds.client_partitions",
+          app.add_flag("--client-partitions", c.client_partitions,
+                       "write each client's plans in its partition tlqr/client/<id> (DDS Security)"));
   setting("server.id", app.add_option("--server-id", c.server_id, "id stamped on plans (default host-pid-start)"));
   setting("server.workers", app.add_option("--workers", c.pool.workers, "solver worker processes (0 = one per core)"));
   setting("server.fast_threads",

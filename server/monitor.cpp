@@ -5,6 +5,8 @@
 #include <deque>
 
 #include "tlqr/dds/mapping.hpp"
+#include "tlqr/dds/plan_writers.hpp"
+#include "tlqr/types/limits.hpp"
 #include "tlqr/protocol/reply_fence.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "tlqr/replan/replan_rule.hpp"
@@ -53,7 +55,7 @@ struct ReplanMonitor::Impl {
   dds::Topic<tlqr_idl_ReplanEvent> event_topic;
   dds::Reader<tlqr_idl_Plan> plans;
   dds::Reader<tlqr_idl_TrackingReport> reports;
-  dds::Writer<tlqr_idl_Plan> plan_writer;
+  dds::PlanWriters plan_writer;
   dds::Writer<tlqr_idl_ReplanEvent> events;
   dds::GuardCondition stop;
   dds::WaitSet waitset;
@@ -81,9 +83,9 @@ struct ReplanMonitor::Impl {
       : owner(o), config(c), submit(std::move(s)), solves(std::move(n)), server_id(std::move(id)),
         owns(std::move(w)), published(std::move(pub)),
         plan_topic(p), report_topic(p), event_topic(p),
-        plans(p, plan_topic, dds::qos::PeerPlanReader()),
+        plans(p, plan_topic, dds::qos::PeerPlanReader().Partitions(dds::PlanReaderPartitions(""))),
         reports(p, report_topic, dds::qos::Tracking()),
-        plan_writer(p, plan_topic, dds::qos::PlanWriter()),
+        plan_writer(p, plan_topic, dds::qos::PlanWriter(), c.client_partitions, kMaxIdLength),
         events(p, event_topic, dds::qos::ReplanEvent()), stop(p), waitset(p) {
     waitset.Attach(plans.read_condition(), kPlans);
     waitset.Attach(reports.read_condition(), kReports);

@@ -9,6 +9,7 @@
 
 #include "codec.hpp"
 #include "tlqr/dds/mapping.hpp"
+#include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/dds/server_directory.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "monitor.hpp"
@@ -52,7 +53,7 @@ struct Server::Impl {
   dds::Topic<tlqr_idl_Plan> plan_topic;
   dds::Topic<tlqr_idl_ServerStatus> status_topic;
   std::optional<dds::Reader<tlqr_idl_PlanRequest>> requests;
-  dds::Writer<tlqr_idl_Plan> plans;
+  dds::PlanWriters plans;  // one, or one per client partition (config.client_partitions)
   dds::Writer<tlqr_idl_ServerStatus> status;
   dds::Reader<tlqr_idl_Plan> plan_reader;  // every server's plans: the PlanStore
   dds::ServerDirectory directory;          // the live servers
@@ -107,16 +108,19 @@ struct Server::Impl {
         pool(std::make_unique<WorkerPool>(config.pool)),
         participant(config.dds),
         request_topic(participant), plan_topic(participant), status_topic(participant),
-        plans(participant, plan_topic, dds::qos::PlanWriter()),
+        plans(participant, plan_topic, dds::qos::PlanWriter(), config.client_partitions, kMaxIdLength),
         status(participant, status_topic, dds::qos::ServerStatus(config.lease)),
-        plan_reader(participant, plan_topic, dds::qos::PeerPlanReader()),
+        plan_reader(participant, plan_topic,
+                    dds::qos::PeerPlanReader().Partitions(dds::PlanReaderPartitions(""))),
         directory(participant),
         stop(participant),
         deferred_ready(participant),
         cache(config.cache_entries, config.cache_bytes) {
     if (config.monitor.enabled || config.monitor_only) {
+      MonitorConfig monitor_config = config.monitor;
+      monitor_config.client_partitions = config.client_partitions;
       monitor = std::make_unique<ReplanMonitor>(
-          participant, config.monitor,
+          participant, monitor_config,
           [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
           [this] { return pool->solves(); }, config.server_id,
           [this](const dds::PlanMessage& current) {
@@ -125,10 +129,11 @@ struct Server::Impl {
           [this](const dds::PlanMessage& revision) { store.Add(revision, Clock::now()); });
     }
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
-    spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
+    spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}, plans in {}",
                  config.server_id, config.monitor_only ? "monitor only" : "planning service",
                  participant.domain(), participant.config_source(), pool->workers(),
-                 monitor ? "on" : "off");
+                 monitor ? "on" : "off",
+                 config.client_partitions ? "each client's partition" : "the default partition");
   }
 
   std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
@@ -430,6 +435,13 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         spdlog::warn("unreadable request dropped: {}", e.what());
         return;
+      }
+      // Who sent what (tests/reliability/security_test.sh counts these): ids as quoted in
+      // messages (bounded), the writer's participant GUID.
+      if (spdlog::should_log(spdlog::level::debug)) {
+        spdlog::debug("received request {}/{} from participant {} (target {}, epoch {})", Shown(m->client_id),
+                      Shown(m->request_id), m->sender.empty() ? "unknown" : m->sender,
+                      m->target_server.empty() ? "none" : Shown(m->target_server), m->target_epoch);
       }
       // Every request sample, whoever it is addressed to: its target epoch fences stale
       // answers. Not a refused one: it is no request (and its epoch may be negative).

@@ -6,7 +6,9 @@
 //                                   library's timeout and same-id retries) and prints, per
 //                                   request, the wall-clock send and reply times (ms since the
 //                                   epoch, to line up with the test's fault times) and status
-//   rel_probe listen  --seconds S   read every sample on tlqr/plan for S seconds
+//   rel_probe listen  --seconds S [--partition P]...
+//                                   read every sample on tlqr/plan for S seconds (in the
+//                                   default partition, or in the partitions given)
 //   rel_probe request --timeout-ms T  ask for the paper plan with the client library
 //   rel_probe writer  --seconds S   create a tlqr/plan_request writer (if allowed), write a
 //                                   request, and wait S seconds for any reply
@@ -18,6 +20,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -44,11 +47,20 @@ std::string JsonText(const std::string& s) {
   return out + "\"";
 }
 
-int Listen(const dds::Participant& p, int seconds) {
-  PlanSpy spy(p);
-  std::this_thread::sleep_for(std::chrono::seconds(seconds));
-  std::printf("{\"probe\": \"listen\", \"plans\": %zu, \"matched_writers\": %d}\n", spy.seen().size(),
-              spy.matched_writers());
+int Listen(const dds::Participant& p, int seconds, const std::vector<std::string>& partitions) {
+  try {
+    PlanSpy spy(p, partitions);
+    std::this_thread::sleep_for(std::chrono::seconds(seconds));
+    std::set<std::string> clients;
+    for (const auto& s : spy.seen()) clients.insert(s.client_id);
+    std::string list;
+    for (const auto& c : clients) list += (list.empty() ? "" : " ") + c;
+    std::printf("{\"probe\": \"listen\", \"created\": true, \"plans\": %zu, \"matched_writers\": %d, "
+                "\"clients\": %s}\n", spy.seen().size(), spy.matched_writers(), JsonText(list).c_str());
+  } catch (const std::exception& e) {
+    std::printf("{\"probe\": \"listen\", \"created\": false, \"plans\": 0, \"matched_writers\": 0, "
+                "\"message\": %s}\n", JsonText(e.what()).c_str());
+  }
   return 0;
 }
 
@@ -169,13 +181,15 @@ int main(int argc, char** argv) {
   periodic->add_option("--timeout-ms", timeout_ms);
   periodic->add_option("--retries", retries);
   for (auto* s : {listen, writer}) s->add_option("--seconds", seconds);
+  std::vector<std::string> partitions;
+  listen->add_option("--partition", partitions, "a partition of the plan reader (repeatable; none: the default one)");
   request->add_option("--timeout-ms", timeout_ms);
   std::string request_path;
   request->add_option("--request", request_path, "request JSON (default: the paper scenario)");
   CLI11_PARSE(app, argc, argv);
   try {
     tlqr::dds::Participant p(domain);
-    if (listen->parsed()) return Listen(p, seconds);
+    if (listen->parsed()) return Listen(p, seconds, partitions);
     if (request->parsed()) return Ask(p, timeout_ms, id, request_path);
     if (plan_writer->parsed()) return WritePlans(p);
     if (periodic->parsed()) return Periodic(p, id, seconds, period_ms, timeout_ms, retries);

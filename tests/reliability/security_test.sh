@@ -6,7 +6,9 @@
 #     plan while plans are being sent, match no server writer, and get no request answered;
 #   - a client whose permissions do not allow writing requests is refused (locally, before
 #     anything is sent), and no client may create a plan writer;
-#   - the server counted only the secured clients' requests;
+#   - client partitions (--client-partitions): a reads its own plans; b reads none of a's,
+#     and may not even subscribe to a's partition or to every client's;
+#   - the server received only the secured clients' requests (listed with their participants);
 #   - what security costs: closed-loop round trips, plain server vs secured server.
 # The server is stopped by pid in the trap, whatever happens.
 set -euo pipefail
@@ -42,8 +44,8 @@ cat >"$req" <<'EOF'
  "obstacles": [{"center": [-1.0, 0.75], "radius": 0.1}], "deadline_ms": 5000}
 EOF
 
-start_server() {  # start_server CONFIG DOMAIN LOG -> server_pid
-  "$server" --domain "$2" --dds-config "$1" --workers 1 --log-level info >"$3" 2>&1 &
+start_server() {  # start_server CONFIG DOMAIN LOG [LOG LEVEL [FLAG...]] -> server_pid
+  "$server" --domain "$2" --dds-config "$1" --workers 1 --log-level "${4:-info}" "${@:5}" >"$3" 2>&1 &
   server_pid=$!
   pids+=("$server_pid")
 }
@@ -54,16 +56,19 @@ stop_server() {  # stop_server PID: SIGTERM (drain), wait
   wait "$1" 2>/dev/null || true
 }
 
-start_server "$pki/cyclonedds-server.xml" "$domain" "$log_dir/server.log"
+# debug: the server logs every request sample it receives, with its writer's participant.
+# --client-partitions: each client's plans in its partition tlqr/client/<client id>, which
+# only its identity may read (tools/security/make-pki.sh); the clients use ids a and b.
+start_server "$pki/cyclonedds-server.xml" "$domain" "$log_dir/server.log" debug --client-partitions
 secure_pid=$server_pid
 
 # 1. A secured client gets a correct plan, twice (tlqr_client; the client library).
 rc=0
-"$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --timeout-ms 20000 \
+"$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --client-id a --timeout-ms 20000 \
   -o "$tmp/plan-a.json" 2>"$log_dir/client-a.err" || rc=$?
 check "secured tlqr_client gets a plan (exit 0)" test "$rc" -eq 0
 check "its plan has status ok" grep -q '"status": "ok"' "$tmp/plan-a.json"
-"$probe" request --dds-config "$pki/cyclonedds-client-b.xml" --domain "$domain" --client-id client-b \
+"$probe" request --dds-config "$pki/cyclonedds-client-b.xml" --domain "$domain" --client-id b \
   --timeout-ms 20000 >"$tmp/b.json" 2>"$log_dir/client-b.err" || true
 b=$(lastjson "$tmp/b.json")
 check "secured client library gets a correct ok plan" test "$(field "$b" status)/$(field "$b" correct)" = "ok/True"
@@ -77,15 +82,31 @@ intruder_listen=$!
   >"$tmp/plain-listen.json" 2>"$log_dir/plain-listen.err" &
 plain_listen=$!
 "$probe" listen --seconds 6 --dds-config "$pki/cyclonedds-readonly.xml" --domain "$domain" \
-  >"$tmp/readonly-listen.json" 2>"$log_dir/readonly-listen.err" &
+  --partition "" --partition "tlqr/client/*" >"$tmp/readonly-listen.json" 2>"$log_dir/readonly-listen.err" &
 readonly_listen=$!
+# Two identities: a reads its own partition; b reads its own, a's, and every client's.
+listen_as() {  # listen_as IDENTITY NAME PARTITION...
+  local identity=$1 name=$2
+  shift 2
+  local args=()
+  for p in "$@"; do args+=(--partition "$p"); done
+  "$probe" listen --seconds 6 --dds-config "$pki/cyclonedds-client-$identity.xml" --domain "$domain" \
+    "${args[@]}" >"$tmp/$name.json" 2>"$log_dir/$name.err" &
+  pids+=("$!")
+  partition_listeners+=("$!")
+}
+partition_listeners=()
+listen_as a a-own "tlqr/client/a"
+listen_as b b-own "" "tlqr/client/b"
+listen_as b b-in-a "tlqr/client/a"
+listen_as b b-all "tlqr/client/*"
 pids+=("$intruder_listen" "$plain_listen" "$readonly_listen")
 sleep 2
 for i in 1 2 3; do
-  "$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --timeout-ms 20000 \
+  "$client" plan "$req" --domain "$domain" --dds-config "$pki/cyclonedds-client-a.xml" --client-id a --timeout-ms 20000 \
     -o /dev/null 2>>"$log_dir/client-a.err" && legit_requests=$((legit_requests + 1))
 done
-wait "$intruder_listen" "$plain_listen" "$readonly_listen" || true
+wait "$intruder_listen" "$plain_listen" "$readonly_listen" "${partition_listeners[@]}" || true
 il=$(lastjson "$tmp/intruder-listen.json")
 pl=$(lastjson "$tmp/plain-listen.json")
 rl=$(lastjson "$tmp/readonly-listen.json")
@@ -94,6 +115,17 @@ check "intruder matched no plan writer" test "$(field "$il" matched_writers)" = 
 check "plain participant read no plan" test "$(field "$pl" plans)" = 0
 check "plain participant matched no plan writer" test "$(field "$pl" matched_writers)" = 0
 check "read-only client may read plans (it is allowed to)" test "$(field "$rl" plans)" -ge 1
+for f in a-own b-own b-in-a b-all; do echo "listener $f: $(lastjson "$tmp/$f.json")"; done
+check "client a reads its own plans in its partition" test "$(field "$(lastjson "$tmp/a-own.json")" plans)" -ge 1
+b_clients=" $(field "$(lastjson "$tmp/b-own.json")" clients) "
+check "client b, in its own and the default partition, reads none of a's plans (it read those of:$b_clients)" \
+  bash -c "[[ '$b_clients' != *' a '* ]]"
+for f in b-in-a b-all; do
+  j=$(lastjson "$tmp/$f.json")
+  check "client b subscribing to ${f#b-} partition(s) reads no plan and matches no writer" \
+    test "$(field "$j" plans)/$(field "$j" matched_writers)" = "0/0"
+  check "... because its permissions refuse the subscription" test "$(field "$j" created)" = False
+done
 
 # 3. Requests from outside the deployment are not answered.
 "$probe" request --dds-config "$pki/cyclonedds-intruder.xml" --domain "$domain" --client-id intruder \
@@ -126,23 +158,36 @@ check "read-only participant cannot create a request writer" \
   >"$tmp/a-planwriter.json" 2>/dev/null || true
 check "a client cannot create a plan writer" test "$(field "$(lastjson "$tmp/a-planwriter.json")" created)" = False
 
-# 5. The server saw exactly the secured clients' requests.
+# 5. The server saw exactly the secured clients' requests: every request sample it received
+# (its debug log: client id, request id, the writer's participant GUID), counted by request
+# id, since a client resends a request under its id while no reply came (a busy machine makes
+# those retries; they are one request). None may come from the intruder's or the plain
+# participant's client ids; the list is printed whatever the outcome.
 stop_server "$secure_pid"
-served=$(sed -n 's/.*stopped: \([0-9]*\) requests.*/\1/p' "$log_dir/server.log" | tail -n 1)
-check "server received only the $legit_requests secured requests (got ${served:-none})" \
-  test "${served:-x}" = "$legit_requests"
+samples=$(sed -n 's/.*stopped: \([0-9]*\) requests.*/\1/p' "$log_dir/server.log" | tail -n 1)
+received=$tmp/received.txt
+sed -n 's/.*received request \([^ ]*\) from participant \([^ ]*\) .*/\1 \2/p' "$log_dir/server.log" \
+  | sort | uniq -c >"$received"
+echo "requests the secured server received (samples, client/request id, participant):"
+sed 's/^/  /' "$received"
+distinct=$(wc -l <"$received")
+check "server received only the $legit_requests secured requests (got $distinct distinct request ids in ${samples:-no} samples)" \
+  test "$distinct" = "$legit_requests"
+check "no request from the intruder's or the plain participant's client ids reached the server" \
+  bash -c "! grep -Eq ' (intruder|plain)/' '$received'"
+check "every received request names its writer's participant" bash -c "! grep -q ' unknown\$' '$received'"
 
 # 6. What security costs: closed-loop round trips (1 client), plain vs secured server, in
 # alternating rounds so that the machine's load hits both alike; and the time a new client
 # needs to find the server (discovery, plus the authentication handshake when secured).
 start_server "$plain_config" "$((domain + 1))" "$log_dir/bench-plain-server.log"
-start_server "$pki/cyclonedds-server.xml" "$((domain + 2))" "$log_dir/bench-secure-server.log"
+start_server "$pki/cyclonedds-server.xml" "$((domain + 2))" "$log_dir/bench-secure-server.log" info --client-partitions
 rm -f "$log_dir"/bench-*.json
 for round in 1 2 3 4; do
   "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
     --dds-config "$plain_config" --json "$log_dir/bench-plain-$round.json" >/dev/null 2>>"$log_dir/bench.err" || true
   "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 2))" \
-    --dds-config "$pki/cyclonedds-client-a.xml" --json "$log_dir/bench-secure-$round.json" >/dev/null \
+    --dds-config "$pki/cyclonedds-client-a.xml" --client-id-prefix a/ --json "$log_dir/bench-secure-$round.json" >/dev/null \
     2>>"$log_dir/bench.err" || true
 done
 python3 - "$log_dir" <<'EOF' || failures=$((failures + 1))

@@ -12,13 +12,16 @@
 #   tools/security/make-pki.sh OUT_DIR [--days N] [--clients "a b"] [--peers "ADDR..."]
 #                              [--interface IF] [--plugin-dir DIR]
 #
-# Identities and what their permissions allow (topics: idl/tlqr.idl, transport/dds/topics.hpp):
-#   server          publish tlqr/plan, tlqr/replan_event, tlqr/server_status;
-#                   subscribe tlqr/plan_request, tlqr/tracking, tlqr/plan (the monitor and
-#                   the plan store), tlqr/server_status (the other servers: scale-out)
-#   client-<x>      publish tlqr/plan_request, tlqr/tracking;
-#                   subscribe tlqr/plan, tlqr/replan_event, tlqr/server_status
-#   readonly        subscribe tlqr/plan, tlqr/replan_event (no request, no report)
+# Identities and what their permissions allow (topics: idl/tlqr.idl, docs/protocol.md):
+#   server          publish tlqr/plan (default partition and tlqr/client/*), tlqr/replan_event,
+#                   tlqr/server_status; subscribe tlqr/plan_request, tlqr/tracking,
+#                   tlqr/plan (default and tlqr/client/*: the monitor and the plan store),
+#                   tlqr/server_status (the other servers: scale-out)
+#   client-<x>      publish tlqr/plan_request, tlqr/tracking; subscribe tlqr/plan only in the
+#                   default partition and tlqr/client/<x>, tlqr/client/<x>/* (its own plans,
+#                   under client id <x> or <x>/...: run the server with --client-partitions),
+#                   tlqr/replan_event, tlqr/server_status
+#   readonly        subscribe tlqr/plan (every partition), tlqr/replan_event (no request)
 #   intruder        anything in its own (rogue) deployment
 # Only the server may write plans. Everything else is denied (<default>DENY</default>).
 #
@@ -27,7 +30,7 @@
 # /usr/lib/<triplet>/libddsc0debian/, which is not on the loader's path.
 set -euo pipefail
 
-usage() { sed -n '2,24p' "$0"; }
+usage() { sed -n '2,27p' "$0"; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 out=$1; shift
@@ -134,9 +137,27 @@ topics() {
   echo "</topics>"
 }
 
-# permissions NAME "PUBLISH TOPICS" "SUBSCRIBE TOPICS"
+# rule publish|subscribe "TOPICS" ["PARTITIONS"]: one criterion; PARTITIONS are names or
+# patterns, "-" for the default partition "" (no PARTITIONS: the default partition only).
+rule() {
+  local kind=$1 p
+  [ -n "$2" ] || return 0
+  echo "<$kind>"
+  # shellcheck disable=SC2086
+  topics $2
+  if [ -n "${3:-}" ]; then
+    echo "<partitions>"
+    for p in $3; do
+      if [ "$p" = - ]; then echo "  <partition></partition>"; else echo "  <partition>$p</partition>"; fi
+    done
+    echo "</partitions>"
+  fi
+  echo "</$kind>"
+}
+
+# permissions NAME RULES (the criteria of its one allow rule, from rule())
 permissions() {
-  local name=$1 pub=$2 sub=$3 from to
+  local name=$1 rules=$2 from to
   from=$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)
   to=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
   cat <<EOF
@@ -149,12 +170,7 @@ permissions() {
       <validity><not_before>$from</not_before><not_after>$to</not_after></validity>
       <allow_rule>
         $domains
-EOF
-  # shellcheck disable=SC2086
-  [ -z "$pub" ] || { echo "<publish>"; topics $pub; echo "</publish>"; }
-  # shellcheck disable=SC2086
-  [ -z "$sub" ] || { echo "<subscribe>"; topics $sub; echo "</subscribe>"; }
-  cat <<EOF
+$rules
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -218,25 +234,38 @@ sign "$out/governance.xml" "$out/governance.p7s" permissions_ca
 cp "$out/governance.xml" "$out/rogue_governance.xml"
 sign "$out/rogue_governance.xml" "$out/rogue_governance.p7s" rogue_ca
 
-server_pub="tlqr/plan tlqr/replan_event tlqr/server_status"
-server_sub="tlqr/plan_request tlqr/tracking tlqr/plan tlqr/server_status"
-client_pub="tlqr/plan_request tlqr/tracking"
-client_sub="tlqr/plan tlqr/replan_event tlqr/server_status"
+# Plans travel in per-client partitions when the server runs with --client-partitions
+# (docs/protocol.md, Client partitions): the plans of client id "<x>" (or "<x>/<anything>")
+# in partition tlqr/client/<x>..., which only identity client-<x> may read. "-" is the
+# default partition (servers without client partitions; refusals of over-long client ids).
+server_rules="$(rule publish "tlqr/plan" "- tlqr/client/*")
+$(rule publish "tlqr/replan_event tlqr/server_status")
+$(rule subscribe "tlqr/plan" "- tlqr/client/*")
+$(rule subscribe "tlqr/plan_request tlqr/tracking tlqr/server_status")"
+client_rules() {  # client_rules X
+  rule publish "tlqr/plan_request tlqr/tracking"
+  rule subscribe "tlqr/plan" "- tlqr/client/$1 tlqr/client/$1/*"
+  rule subscribe "tlqr/replan_event tlqr/server_status"
+}
+readonly_rules="$(rule subscribe "tlqr/plan" "- tlqr/client/*")
+$(rule subscribe "tlqr/replan_event")"
+intruder_rules="$(rule publish "tlqr/plan_request tlqr/tracking tlqr/plan" "- tlqr/client/*")
+$(rule subscribe "tlqr/plan" "- tlqr/client/*")
+$(rule subscribe "tlqr/replan_event tlqr/server_status")"
 
-emit() {  # emit NAME ID_CA PERM_CA GOVERNANCE "PUB" "SUB"
+emit() {  # emit NAME ID_CA PERM_CA GOVERNANCE "RULES"
   make_identity "$1" "$2"
-  permissions "$1" "$5" "$6" >"$out/permissions_$1.xml"
+  permissions "$1" "$5" >"$out/permissions_$1.xml"
   sign "$out/permissions_$1.xml" "$out/permissions_$1.p7s" "$3"
   cyclone_config "$1" "$2" "$3" "$4"
 }
 
-emit server identity_ca permissions_ca governance.p7s "$server_pub" "$server_sub"
+emit server identity_ca permissions_ca governance.p7s "$server_rules"
 for c in $clients; do
-  emit "client-$c" identity_ca permissions_ca governance.p7s "$client_pub" "$client_sub"
+  emit "client-$c" identity_ca permissions_ca governance.p7s "$(client_rules "$c")"
 done
-emit readonly identity_ca permissions_ca governance.p7s "" "tlqr/plan tlqr/replan_event"
-emit intruder rogue_ca rogue_ca rogue_governance.p7s \
-  "tlqr/plan_request tlqr/tracking tlqr/plan" "tlqr/plan tlqr/replan_event tlqr/server_status"
+emit readonly identity_ca permissions_ca governance.p7s "$readonly_rules"
+emit intruder rogue_ca rogue_ca rogue_governance.p7s "$intruder_rules"
 
 chmod 600 "$out"/private/*
 echo "make-pki: $out (identities: server $(for c in $clients; do printf 'client-%s ' "$c"; done)readonly intruder; plugins in $plugin_dir)"

@@ -13,6 +13,15 @@ Qos::Qos() : qos_(dds_create_qos()) {
   if (!qos_) throw Error("dds_create_qos", DDS_RETCODE_OUT_OF_RESOURCES);
 }
 
+Qos::Qos(const Qos& other) : Qos() { Check(dds_copy_qos(qos_.get(), other.get()), "dds_copy_qos"); }
+
+Qos& Qos::Partitions(const std::vector<std::string>& names) {
+  std::vector<const char*> ps;
+  for (const auto& n : names) ps.push_back(n.c_str());
+  dds_qset_partition(qos_.get(), static_cast<uint32_t>(ps.size()), ps.data());
+  return *this;
+}
+
 Qos& Qos::Reliable(std::chrono::milliseconds max_blocking) {
   dds_qset_reliability(qos_.get(), DDS_RELIABILITY_RELIABLE, Ms(max_blocking));
   return *this;

@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace tlqr::dds {
 
@@ -18,6 +20,9 @@ using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 class Qos {
  public:
   Qos();
+  Qos(const Qos& other);  ///< a copy to add to (PlanWriters: the plan writer QoS + a partition)
+  Qos(Qos&&) noexcept = default;
+  Qos& operator=(Qos&&) noexcept = default;
 
   /// Reliable; a writer blocks up to `max_blocking` when its history is full or, keeping
   /// all, when its unacknowledged data passes Cyclone's WhcHigh (500 kB by default).
@@ -37,6 +42,9 @@ class Qos {
   Qos& DurabilityHistory(int depth);
   /// A reader that does not receive what writers of its own participant write.
   Qos& IgnoreOwnParticipant();
+  /// The partitions of the endpoint's (implicit) publisher or subscriber; none = the default
+  /// partition "" (docs/protocol.md, Client partitions).
+  Qos& Partitions(const std::vector<std::string>& names);
 
   const dds_qos_t* get() const { return qos_.get(); }
 

@@ -75,8 +75,8 @@ struct PlanSpy::Impl {
   std::vector<Seen> seen;
   std::thread thread;
 
-  explicit Impl(const dds::Participant& p)
-      : topic(p), reader(p, topic, dds::qos::PlanReader()), stop(p) {
+  Impl(const dds::Participant& p, const std::vector<std::string>& partitions)
+      : topic(p), reader(p, topic, dds::qos::PlanReader().Partitions(partitions)), stop(p) {
     thread = std::thread([this, &p] {
       dds::WaitSet ws(p);
       ws.Attach(reader.read_condition(), 1);
@@ -99,7 +99,8 @@ struct PlanSpy::Impl {
   }
 };
 
-PlanSpy::PlanSpy(const dds::Participant& participant) : impl_(new Impl(participant)) {}
+PlanSpy::PlanSpy(const dds::Participant& participant, const std::vector<std::string>& partitions)
+    : impl_(new Impl(participant, partitions)) {}
 PlanSpy::~PlanSpy() { delete impl_; }
 std::vector<PlanSpy::Seen> PlanSpy::seen() const {
   std::lock_guard lock(impl_->mutex);

@@ -47,7 +47,8 @@ class PlanSpy {
     Status status = Status::kOk;
     std::string message;
   };
-  explicit PlanSpy(const dds::Participant& participant);
+  /// `partitions`: of its reader (none: the default partition only).
+  explicit PlanSpy(const dds::Participant& participant, const std::vector<std::string>& partitions = {});
   ~PlanSpy();
   std::vector<Seen> seen() const;
   /// How many samples matched a server's plan writer so far.

@@ -2,6 +2,7 @@
 // transient-local history for a late reader, per-client topic filters, guard conditions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <thread>
 
 #include "tlqr/dds/mapping.hpp"
+#include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "dds_domain.hpp"
 #include "integration/process.hpp"
@@ -95,6 +97,64 @@ TEST_F(Endpoint, TopicFilterDropsOtherClientsPlans) {
   std::vector<std::string> got;
   reader.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { got.emplace_back(s.client_id); });
   EXPECT_EQ(got, std::vector<std::string>{"b"});
+}
+
+TEST(ClientPartition, IsTheClientIdWithWildcardsAndOddBytesEscaped) {
+  EXPECT_EQ(ClientPartition("a"), "tlqr/client/a");
+  EXPECT_EQ(ClientPartition("a/load-3.x_~"), "tlqr/client/a/load-3.x_~");
+  EXPECT_EQ(ClientPartition("*"), "tlqr/client/%2A");
+  EXPECT_EQ(ClientPartition("a?[b] c%"), "tlqr/client/a%3F%5Bb%5D%20c%25");
+  EXPECT_EQ(PlanReaderPartitions("b"), (std::vector<std::string>{"", "tlqr/client/b"}));
+  EXPECT_EQ(PlanReaderPartitions(""), (std::vector<std::string>{"", "tlqr/client/*"}));
+}
+
+// Client partitions (docs/protocol.md): each client's plans reach the readers of its
+// partition (and the servers' readers of every client partition), not another client's
+// reader nor one in the default partition only; without them every reader gets every plan.
+TEST_F(Endpoint, PerClientPlanWritersWriteEachClientsPlansInItsPartition) {
+  Topic<tlqr_idl_Plan> topic(participant_);
+  Reader<tlqr_idl_Plan> reader_a(participant_, topic, qos::PlanReader().Partitions(PlanReaderPartitions("a")));
+  Reader<tlqr_idl_Plan> reader_b(participant_, topic, qos::PlanReader().Partitions(PlanReaderPartitions("b")));
+  Reader<tlqr_idl_Plan> every(participant_, topic, qos::PlanReader().Partitions(PlanReaderPartitions("")));
+  Reader<tlqr_idl_Plan> plain(participant_, topic, qos::PlanReader());
+  auto write = [&](PlanWriters& w) {
+    for (const char* id : {"a", "b", "a"}) {
+      PlanMessage m;
+      m.client_id = id;
+      m.plan = Plan::Failure(Status::kBusy, id);
+      w.Write(PlanSample(m).get());
+    }
+    ASSERT_TRUE(w.WaitForAcks(5000ms));
+  };
+  auto clients = [](const Reader<tlqr_idl_Plan>& r) {
+    std::string got;
+    r.Take([&](const tlqr_idl_Plan& s, const dds_sample_info_t&) { got += s.client_id; });
+    std::sort(got.begin(), got.end());  // taken instance by instance
+    return got;
+  };
+  auto settle = [&](const PlanWriters& w, std::size_t n) {
+    // Matching is asynchronous: transient-local history reaches a reader that matches late.
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (w.writers() < n && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
+  };
+  {
+    PlanWriters partitioned(participant_, topic, qos::PlanWriter(), true, 128);
+    write(partitioned);
+    settle(partitioned, 3);
+    EXPECT_EQ(partitioned.writers(), 3u) << "the default partition's writer and one per client";
+    std::this_thread::sleep_for(200ms);
+    EXPECT_EQ(clients(reader_a), "aa");
+    EXPECT_EQ(clients(reader_b), "b");
+    EXPECT_EQ(clients(every), "aab");
+    EXPECT_EQ(clients(plain), "") << "a reader in the default partition only gets nothing";
+  }
+  PlanWriters shared(participant_, topic, qos::PlanWriter(), false, 128);
+  ASSERT_TRUE(Writer<tlqr_idl_Plan>(participant_, topic, qos::PlanWriter()).WaitForReaders(4, 5000ms));
+  write(shared);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(shared.writers(), 1u);
+  EXPECT_EQ(clients(reader_a), "aab");
+  EXPECT_EQ(clients(plain), "aab");
 }
 
 TEST_F(Endpoint, GuardConditionWakesAWaitingThread) {
