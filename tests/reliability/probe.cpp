@@ -35,7 +35,7 @@ using namespace tlqr;
 using namespace tlqr::reliability;
 using std::chrono::milliseconds;
 
-std::string Quote(const std::string& s) {
+std::string JsonQuote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -69,9 +69,9 @@ int Ask(const dds::Participant& p, int timeout_ms, const std::string& id, const 
     const std::string check = CheckPlan(r, m);
     std::printf("{\"probe\": \"request\", \"status\": \"%s\", \"correct\": %s, \"ms\": %.1f, \"message\": %s}\n",
                 std::string(ToString(m.plan.status)).c_str(), check.empty() ? "true" : "false", MsSince(t0),
-                Quote(m.plan.message).c_str());
+                JsonQuote(m.plan.message).c_str());
   } catch (const std::exception& e) {
-    std::printf("{\"probe\": \"request\", \"status\": \"refused\", \"message\": %s}\n", Quote(e.what()).c_str());
+    std::printf("{\"probe\": \"request\", \"status\": \"refused\", \"message\": %s}\n", JsonQuote(e.what()).c_str());
   }
   return 0;
 }
@@ -121,7 +121,7 @@ int WritePlans(const dds::Participant& p) {
     writer.Write(dds::PlanSample(fake).get());
     std::printf("{\"probe\": \"plan-writer\", \"created\": true}\n");
   } catch (const std::exception& e) {
-    std::printf("{\"probe\": \"plan-writer\", \"created\": false, \"message\": %s}\n", Quote(e.what()).c_str());
+    std::printf("{\"probe\": \"plan-writer\", \"created\": false, \"message\": %s}\n", JsonQuote(e.what()).c_str());
   }
   return 0;
 }
@@ -141,7 +141,7 @@ int Write(const dds::Participant& p, int seconds, const std::string& id) {
                 matched ? "true" : "false", spy.seen().size());
   } catch (const std::exception& e) {
     std::printf("{\"probe\": \"writer\", \"created\": false, \"stage\": \"%s\", \"message\": %s}\n",
-                stage.c_str(), Quote(e.what()).c_str());
+                stage.c_str(), JsonQuote(e.what()).c_str());
   }
   return 0;
 }
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     if (periodic->parsed()) return Periodic(p, id, seconds, period_ms, timeout_ms, retries);
     return Write(p, seconds, id);
   } catch (const std::exception& e) {
-    std::printf("{\"probe\": \"participant\", \"created\": false, \"message\": %s}\n", Quote(e.what()).c_str());
+    std::printf("{\"probe\": \"participant\", \"created\": false, \"message\": %s}\n", JsonQuote(e.what()).c_str());
     return 1;
   }
 }
