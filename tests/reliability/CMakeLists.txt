@@ -1,7 +1,8 @@
 # Reliability and security: the fuzz target, hostile input over DDS, overload,
 # faults and DDS Security. Every test that starts a server stops it by pid (trap), uses its
 # own fixed DDS domain id (171..175, 222: outside the pool of the gtest DDS suites,
-# tests/support/dds_domain.hpp) and the shared loopback config or a namespace config it writes. Long ones carry the labels "reliability;slow".
+# tests/support/dds_domain.hpp; reliability.raw_wire takes one from that pool) and the shared
+# loopback config or a namespace config it writes. Long ones carry the labels "reliability;slow".
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_BINARY_DIR}/tests/fuzz)
 if(TLQR_FUZZ_BUILD)
   return()  # the clang configuration builds only the fuzz target
