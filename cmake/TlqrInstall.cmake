@@ -12,7 +12,7 @@ set(TLQR_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/tlqr CACHE STRING
     "Where tlqrConfig.cmake is installed, relative to the prefix")
 
 get_property(tlqr_libs GLOBAL PROPERTY TLQR_LIBRARIES)
-set(tlqr_exported ${tlqr_libs} tlqr_core tlqr_idl)
+set(tlqr_exported ${tlqr_libs} tlqr_core tlqr_idl tlqr_ros2_idl)
 foreach(lib IN LISTS tlqr_exported)
   string(REGEX REPLACE "^tlqr_" "" short ${lib})
   string(REGEX REPLACE "_lib$" "" short ${short})
@@ -38,6 +38,8 @@ foreach(lib IN LISTS tlqr_libs)
 endforeach()
 get_target_property(idl_dir tlqr_idl BINARY_DIR)
 install(FILES ${idl_dir}/tlqr.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tlqr/idl COMPONENT dev)
+get_target_property(ros2_idl_dir tlqr_ros2_idl BINARY_DIR)
+install(FILES ${ros2_idl_dir}/ros2.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tlqr/ros2_idl COMPONENT dev)
 
 install(TARGETS ${tlqr_exported} EXPORT tlqrTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <toml++/toml.h>
 
+#include "tlqr/ros2/names.hpp"
 #include "tlqr/runtime/priority.hpp"
 #include "tlqr/types/limits.hpp"
 
@@ -194,6 +195,11 @@ std::optional<ConfigProblem> Validate(const ServerConfig& c) {
   k.AtLeast("monitor.cooldown_steps", c.monitor.cooldown_steps, 0, "plan steps with no replan after one; 0 = none");
   k.AtLeast("monitor.cooldown_ms", c.monitor.cooldown.count(), int64_t{0}, "wall time with no replan after one; 0 = none");
   k.AtLeast("monitor.replan_deadline_ms", c.monitor.replan_deadline.count(), int64_t{1}, "the solve budget of a replan");
+  if (const auto why = ros2::NamespaceProblem(c.ros2.ros_namespace)) k.Fail("ros2.namespace", "is " + Quote(c.ros2.ros_namespace) + ", " + *why);
+  if (const auto why = ros2::NodeNameProblem(c.ros2.node_name)) k.Fail("ros2.node_name", "is " + Quote(c.ros2.node_name) + ", " + *why);
+  if (c.ros2.frame_id.size() > kMaxIdLength || c.ros2.frame_id.find_first_of(" \t\n") != std::string::npos) {
+    k.Fail("ros2.frame_id", "must be at most " + std::to_string(kMaxIdLength) + " characters, with no spaces");
+  }
   return std::move(k).problem();
 }
 
@@ -207,10 +213,10 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
                              std::string(e.description()));
   }
   for (const auto& [key, value] : root) {
-    static const std::set<std::string> kSections{"dds", "server", "planner", "monitor"};
+    static const std::set<std::string> kSections{"dds", "server", "planner", "monitor", "ros2"};
     if (!kSections.count(std::string(key.str()))) {
       throw std::runtime_error(path + ":" + std::to_string(key.source().begin.line) + ": " +
-                               std::string(key.str()) + ": unknown section; use dds, server, planner, monitor");
+                               std::string(key.str()) + ": unknown section; use dds, server, planner, monitor, ros2");
     }
   }
   Lines lines;
@@ -254,6 +260,14 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.Get("cooldown_steps", c.monitor.cooldown_steps);
     s.GetDuration("cooldown_ms", c.monitor.cooldown);
     s.GetDuration("replan_deadline_ms", c.monitor.replan_deadline);
+    s.RejectUnknown();
+  }
+  {
+    Section s(root, "ros2", path, lines);
+    s.Get("enabled", c.ros2.enabled);
+    s.Get("namespace", c.ros2.ros_namespace);
+    s.Get("frame_id", c.ros2.frame_id);
+    s.Get("node_name", c.ros2.node_name);
     s.RejectUnknown();
   }
   if (auto problem = Validate(c)) {

@@ -27,6 +27,15 @@ struct MonitorConfig {
   std::chrono::milliseconds replan_deadline{2000};  ///< solve budget of a replan
 };
 
+/// The ROS 2 door (docs/ros2.md): the Plan service and the plan, path, tube, tracking and
+/// replan-event topics of ROS 2 over rmw_cyclonedds_cpp's conventions, beside the tlqr topics.
+struct Ros2Config {
+  bool enabled = false;
+  std::string ros_namespace = "/tlqr";  ///< service <ns>/plan, topics <ns>/path, ...
+  std::string frame_id = "map";         ///< header.frame_id of what the door publishes
+  std::string node_name = "tlqr_server";  ///< the node `ros2 node list` shows (namespace "/")
+};
+
 struct ServerConfig {
   dds::DomainOptions dds;
   std::string server_id;           ///< empty = "<host>-<pid>"
@@ -39,6 +48,7 @@ struct ServerConfig {
   /// resident pages (a first touch is costly: measured in docs/benchmarks.md). 0 = none.
   std::size_t heap_reserve_bytes = 64u << 20;
   MonitorConfig monitor;
+  Ros2Config ros2;
   bool monitor_only = false;       ///< no request service: only the replanning monitor
   std::string log_level = "info";  ///< one of kLogLevels
   std::chrono::milliseconds status_period{500};  ///< tlqr/server_status publication

@@ -94,6 +94,11 @@ int main(int argc, char** argv) {
           app.add_option("--status-period-ms", status_ms, "status publication period (at most lease/2)"));
   setting("server.client_idle_ms",
           app.add_option("--client-idle-ms", idle_ms, "forget (unregister) clients idle this long"));
+  app.add_flag("--ros2", c.ros2.enabled, "also serve the ROS 2 Plan service and topics (docs/ros2.md)");
+  setting("ros2.namespace", app.add_option("--ros2-namespace", c.ros2.ros_namespace,
+                                           "ROS 2 namespace of the service and topics (default /tlqr)"));
+  setting("ros2.frame_id", app.add_option("--ros2-frame-id", c.ros2.frame_id,
+                                          "frame_id of the published path, tube and policy (default map)"));
   app.add_flag("--worker", worker, "internal: run as a solver worker")->group("");
   app.add_option("--worker-fd", worker_fd, "internal: the worker's socket")->group("");
   if (const auto exit = tlqr::runtime::Parse(app, argc, argv)) return *exit;

@@ -333,6 +333,10 @@ ReplanMonitor::~ReplanMonitor() { Stop(); }
 
 void ReplanMonitor::Follow(std::shared_ptr<const dds::PlanMessage> plan) { impl_->OnPlan(plan); }
 
+void ReplanMonitor::Report(const dds::TrackingReport& report, const std::string& sender) {
+  impl_->OnReport(report, sender);
+}
+
 void ReplanMonitor::Stop() {
   if (!impl_->thread.joinable()) return;
   impl_->stop.Trigger();

@@ -76,6 +76,9 @@ class ReplanMonitor {
   /// monitor's reader does not receive (it reads other participants' plans only). Shared,
   /// not copied: the reply is written right after.
   void Follow(std::shared_ptr<const dds::PlanMessage> plan);
+  /// A tracking report that came another way than tlqr/tracking (the ROS 2 door), with the
+  /// participant (GUID hex) whose writer sent it: handled as one read there.
+  void Report(const dds::TrackingReport& report, const std::string& sender);
   std::uint64_t replans() const { return replans_.load(); }
   /// Tracking reports dropped because their writer's participant did not request the plan.
   std::uint64_t foreign_reports() const { return foreign_reports_.load(); }

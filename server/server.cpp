@@ -17,6 +17,7 @@
 #include "tlqr/types/limits.hpp"
 #include "tlqr/types/validate.hpp"
 #include "request_cache.hpp"
+#include "ros2_door.hpp"
 #include "tlqr/runtime/version.hpp"
 
 namespace tlqr::server {
@@ -83,6 +84,7 @@ struct Server::Impl {
   Clock::time_point adopt_after{};
   double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
+  std::unique_ptr<Ros2Door> ros2;  // [ros2] enabled (docs/ros2.md)
   std::atomic<bool> draining{false};
   std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
       ignored_total{0}, dropped_total{0}, unknown_target_total{0};
@@ -122,13 +124,37 @@ struct Server::Impl {
           [this](const dds::PlanMessage& current) {
             return config.monitor_only || Owner(current.client_id, current.server_id) == config.server_id;
           },
-          [this](const dds::PlanMessage& revision) { store.Add(revision, Clock::now()); });
+          [this](const dds::PlanMessage& revision) {
+            store.Add(revision, Clock::now());
+            if (ros2) ros2->OnPlan(std::make_shared<const dds::PlanMessage>(revision));
+          });
     }
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
+    if (config.ros2.enabled && !config.monitor_only) {
+      ros2 = std::make_unique<Ros2Door>(
+          participant, config.ros2, config.server_id,
+          [this](std::shared_ptr<const dds::RequestMessage> m) { SubmitForeign(std::move(m)); },
+          [this](const dds::TrackingReport& r, const std::string& sender) {
+            if (monitor) monitor->Report(r, sender);
+          });
+    }
     spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
                  config.server_id, config.monitor_only ? "monitor only" : "planning service",
                  participant.domain(), participant.config_source(), pool->workers(),
                  monitor ? "on" : "off");
+  }
+
+  /// A request from another door (ROS 2): judged like one read from tlqr/plan_request,
+  /// untargeted (its client's owner answers), under `intake`; any thread.
+  void SubmitForeign(std::shared_ptr<const dds::RequestMessage> m) {
+    std::lock_guard lock(intake);
+    t_in_intake = true;
+    if (OwnerIsMe(m->client_id)) {
+      OnRequest(std::move(m));
+    } else {
+      ++ignored_total;
+    }
+    t_in_intake = false;
   }
 
   std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
@@ -215,6 +241,7 @@ struct Server::Impl {
     WriteAgainWhileFull(dds::PlanSample(*m).get(), *m, what);
     ++replies_total;
     store.Add(m, now);
+    if (ros2) ros2->OnPlan(m);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
                   ToString(m->plan.status), m->plan.plan_id, m->target_epoch);
   }
@@ -655,6 +682,7 @@ int Server::Run() {
   waitset.Attach(s.deferred_ready.get(), kDeferred);
   waitset.Attach(s.stop.get(), kStop);
   if (s.requests) s.requests->OnDataAvailable([&s] { s.Intake(); });
+  if (s.ros2) s.ros2->Start();
   auto adopt = [&s] {
     std::lock_guard lock(s.intake);
     t_in_intake = true;
@@ -706,6 +734,7 @@ int Server::Run() {
     s.PublishDeferred();
   }
   if (s.requests) s.requests->StopListening();  // waits for an intake in progress
+  if (s.ros2) s.ros2->Stop();
   s.PublishDeferred();
   if (s.monitor) s.monitor->Stop();
   s.pool->Drain();

@@ -29,7 +29,8 @@ ALLOWED = {
     "runtime": set(),
     "transport/protocol": {"types"},
     "transport/dds": {"protocol", "types"},
-    "server": {"dds", "protocol", "planner", "replan", "runtime", "types"},
+    "transport/ros2": {"dds", "protocol", "types"},
+    "server": {"dds", "ros2", "protocol", "planner", "replan", "runtime", "types"},
     "client": {"dds", "protocol", "planner", "replan", "sim", "lqr", "problem", "models",
                "types", "runtime", "io", "eval"},
 }
@@ -65,7 +66,8 @@ def violations(root: pathlib.Path):
                     else:
                         yield f"{where}: no layer '{layer}'"
                 elif len(parts) == 1:
-                    if not (path.parent / inc).exists() and not (folder == "transport/dds" and inc == "tlqr.h"):
+                    if not (path.parent / inc).exists() and not (folder == "transport/dds" and inc == "tlqr.h") \
+                            and not (folder == "transport/ros2" and inc == "ros2.h"):
                         yield f"{where}: no such header in {folder}/"
                 else:
                     yield f"{where}: project headers are included as tlqr/<layer>/<file>"

@@ -39,6 +39,8 @@ class Qos {
   Qos& IgnoreOwnParticipant();
 
   const dds_qos_t* get() const { return qos_.get(); }
+  /// For the settings this builder does not name (e.g. the ROS 2 QoS, docs/ros2.md).
+  dds_qos_t* raw() { return qos_.get(); }
 
  private:
   QosPtr qos_;

@@ -1,0 +1,355 @@
+#include "tlqr/ros2/mapping.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <set>
+
+#include "tlqr/types/limits.hpp"
+
+namespace tlqr::ros2 {
+
+namespace {
+
+std::string Text(const char* s) { return s == nullptr ? std::string() : std::string(s); }
+
+std::vector<double> Values(const dds_sequence_double& s) {
+  if (s._length == 0 || s._buffer == nullptr) return {};
+  return std::vector<double>(s._buffer, s._buffer + s._length);
+}
+
+std::optional<Numbers> Optional(const dds_sequence_double& s) {
+  if (s._length == 0) return std::nullopt;
+  return Values(s);
+}
+
+std::string Hex16(std::uint64_t v) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out(16, '0');
+  for (int i = 15; i >= 0; --i, v >>= 4) out[i] = kDigits[v & 15];
+  return out;
+}
+
+const char* KindName(dds::ReplanEventKind k) {
+  switch (k) {
+    case dds::ReplanEventKind::kTriggered: return "triggered";
+    case dds::ReplanEventKind::kPublished: return "published";
+    case dds::ReplanEventKind::kFailed: return "failed";
+    case dds::ReplanEventKind::kSkipped: return "skipped";
+  }
+  return "unknown";
+}
+
+template <class Seq, class T>
+void Point(Seq& seq, T* data, std::size_t n) {
+  seq._maximum = seq._length = static_cast<uint32_t>(n);
+  seq._buffer = n == 0 ? nullptr : data;
+  seq._release = false;
+}
+
+std_msgs_msg_dds__Header_ Header(char* frame, RosTime t) {
+  std_msgs_msg_dds__Header_ h{};
+  h.stamp.sec = t.sec;
+  h.stamp.nanosec = t.nanosec;
+  h.frame_id = frame;
+  return h;
+}
+
+/// Column-major Eigen matrix columns, one after the other: step-major for states (nx x K+1).
+std::vector<double> StepMajor(const Eigen::MatrixXd& m) {
+  return std::vector<double>(m.data(), m.data() + m.size());
+}
+
+}  // namespace
+
+RosTime RosTime::Now() {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch()).count();
+  RosTime t;
+  t.sec = static_cast<std::int32_t>(ns / 1000000000);
+  t.nanosec = static_cast<std::uint32_t>(ns % 1000000000);
+  return t;
+}
+
+RosTime RosTime::FromSeconds(double s) {
+  RosTime t;
+  const double whole = std::floor(s);
+  t.sec = static_cast<std::int32_t>(whole);
+  auto ns = static_cast<std::int64_t>(std::llround((s - whole) * 1e9));
+  if (ns >= 1000000000) {
+    ++t.sec;
+    ns -= 1000000000;
+  }
+  t.nanosec = static_cast<std::uint32_t>(ns);
+  return t;
+}
+
+builtin_interfaces_msg_dds__Duration_ ToDuration(double s) {
+  const RosTime t = RosTime::FromSeconds(std::isfinite(s) ? s : 0.0);
+  return {t.sec, t.nanosec};
+}
+
+char* Storage::Str(std::string s) { return strings_.emplace_back(std::move(s)).data(); }
+
+PlanCall FromPlanRequest(const tlqr_msgs_srv_dds__Plan_Request_& sample) {
+  PlanCall call;
+  call.header = {sample.request_header_guid, sample.request_header_seq};
+  const tlqr_msgs_msg_dds__PlanRequest_& s = sample.request;
+  dds::RequestMessage& m = call.message;
+  m.client_id = Text(s.client_id);
+  m.request_id = Text(s.request_id);
+  if (m.client_id.empty()) m.client_id = "ros2-" + Hex16(call.header.guid);
+  if (m.request_id.empty()) m.request_id = std::to_string(call.header.seq);
+  auto refuse = [&](std::string why) {
+    call.refused = "request." + why;
+    m.request = Request{};
+    return call;
+  };
+  if (m.client_id.size() > kMaxIdLength || m.request_id.size() > kMaxIdLength) {
+    m.client_id.resize(std::min(m.client_id.size(), kMaxIdLength));
+    m.request_id.resize(std::min(m.request_id.size(), kMaxIdLength));
+    return refuse("client_id, request_id: longer than " + std::to_string(kMaxIdLength) +
+                  " characters; use shorter ids");
+  }
+  Request& r = m.request;
+  r.model = Text(s.model);
+  if (r.model.size() > kMaxNameLength) return refuse("model: longer than " + std::to_string(kMaxNameLength) + " characters");
+  if (s.model_param_names._length != s.model_param_values._length) {
+    return refuse("model_param_names, model_param_values: " + std::to_string(s.model_param_names._length) +
+                  " names and " + std::to_string(s.model_param_values._length) +
+                  " values; give one value per name");
+  }
+  if (s.model_param_names._length > kMaxModelParams) {
+    return refuse("model_param_names: more than " + std::to_string(kMaxModelParams) + " parameters");
+  }
+  for (uint32_t i = 0; i < s.model_param_names._length; ++i) {
+    const std::string name = Text(s.model_param_names._buffer[i]);
+    if (name.size() > kMaxNameLength) return refuse("model_param_names: a name longer than " + std::to_string(kMaxNameLength) + " characters");
+    if (!r.model_params.emplace(name, s.model_param_values._buffer[i]).second) {
+      return refuse("model_param_names: " + Quote(name) + " is given twice; give each parameter once");
+    }
+  }
+  r.start = Values(s.start);
+  r.goal = Values(s.goal);
+  if (s.horizon > static_cast<uint32_t>(kMaxHorizon)) {
+    return refuse("horizon: " + std::to_string(s.horizon) + " is more than " + std::to_string(kMaxHorizon) +
+                  " steps; plan a shorter horizon");
+  }
+  r.horizon = static_cast<int>(s.horizon);
+  if (s.dt.nanosec >= 1000000000u) return refuse("dt.nanosec: must be below 1000000000");
+  if (s.dt.sec != 0 || s.dt.nanosec != 0) r.dt = s.dt.sec + s.dt.nanosec * 1e-9;
+  r.bounds.u_min = Optional(s.u_min);
+  r.bounds.u_max = Optional(s.u_max);
+  r.bounds.x_min = Optional(s.x_min);
+  r.bounds.x_max = Optional(s.x_max);
+  r.weights.Q = Optional(s.q);
+  r.weights.R = Optional(s.r);
+  r.weights.Qf = Optional(s.qf);
+  r.weights.Wx = Optional(s.wx);
+  r.weights.Wu = Optional(s.wu);
+  if (s.obstacles._length > static_cast<uint32_t>(kMaxObstacles)) {
+    return refuse("obstacles: more than " + std::to_string(kMaxObstacles));
+  }
+  for (uint32_t i = 0; i < s.obstacles._length; ++i) {
+    const auto& o = s.obstacles._buffer[i];
+    r.obstacles.push_back(Obstacle{{o.x, o.y}, o.radius});
+  }
+  r.obstacle_margin = s.obstacle_margin;
+  r.terminal_equality = s.terminal_equality;
+  if (s.replan_threshold != 0) r.replan_threshold = s.replan_threshold;
+  if (s.replan_metric != nullptr && *s.replan_metric) r.replan_metric = Text(s.replan_metric);
+  if (s.deadline_ms != 0) r.deadline_ms = s.deadline_ms;
+  if (s.solver != nullptr && *s.solver) r.solver = Text(s.solver);
+  if (s.initial_guess != nullptr && *s.initial_guess) r.initial_guess = Text(s.initial_guess);
+  if (s.starts > static_cast<uint32_t>(kMaxStarts)) return refuse("starts: more than " + std::to_string(kMaxStarts));
+  r.starts = s.starts == 0 ? 1 : static_cast<int>(s.starts);
+  if (s.noise_eps != 0) r.noise_eps = s.noise_eps;
+  if (s.max_iterations > static_cast<uint32_t>(kMaxIterationsLimit)) {
+    return refuse("max_iterations: more than " + std::to_string(kMaxIterationsLimit));
+  }
+  if (s.max_iterations != 0) r.max_iterations = static_cast<int>(s.max_iterations);
+  if (s.angle_error != nullptr && *s.angle_error) r.angle_error = Text(s.angle_error);
+  for (const std::string* text : {&r.solver, &r.initial_guess}) {
+    if (text->size() > kMaxNameLength) return refuse("solver, initial_guess: longer than " + std::to_string(kMaxNameLength) + " characters");
+  }
+  return call;
+}
+
+PolicySample::PolicySample(const dds::PlanMessage& m, const std::string& frame_id, RosTime stamp) {
+  const Plan& p = m.plan;
+  s_.header = Header(Str(frame_id), stamp);
+  s_.client_id = Str(m.client_id);
+  s_.request_id = Str(m.request_id);
+  s_.status = Str(std::string(ToString(p.status)));
+  s_.message = Str(p.message);
+  s_.plan_id = Str(p.plan_id);
+  s_.revision = p.revision;
+  s_.start_step = p.start_step;
+  s_.model = Str(p.model);
+  s_.nx = static_cast<uint32_t>(std::max(p.nx, 0));
+  s_.nu = static_cast<uint32_t>(std::max(p.nu, 0));
+  s_.horizon = static_cast<uint32_t>(std::max(p.horizon, 0));
+  s_.dt = ToDuration(p.dt);
+  s_.cost = p.cost;
+  auto states = StepMajor(p.nominal.states);
+  Point(s_.states, Keep(std::move(states)), static_cast<std::size_t>(p.nominal.states.size()));
+  auto controls = StepMajor(p.nominal.controls);
+  Point(s_.controls, Keep(std::move(controls)), static_cast<std::size_t>(p.nominal.controls.size()));
+  std::vector<double> gains;
+  for (std::size_t t = 0; t < p.gains.size(); ++t) {
+    const auto L = p.gains[t];
+    for (int j = 0; j < L.rows(); ++j) {
+      for (int i = 0; i < L.cols(); ++i) gains.push_back(L(j, i));
+    }
+  }
+  const std::size_t ng = gains.size();
+  Point(s_.gains, Keep(std::move(gains)), ng);
+  std::vector<double> cov;
+  if (p.covariance) {
+    for (const Eigen::MatrixXd& S : *p.covariance) {
+      for (int i = 0; i < S.rows(); ++i) {
+        for (int k = 0; k < S.cols(); ++k) cov.push_back(S(i, k));
+      }
+    }
+  }
+  const std::size_t nc = cov.size();
+  Point(s_.covariance, Keep(std::move(cov)), nc);
+  s_.noise_sigma = p.noise_sigma.value_or(0.0);
+  s_.predicted_cost = p.predicted_cost.value_or(0.0);
+  s_.solver = Str(p.details.solver);
+  s_.iterations = p.details.iterations;
+  s_.solve_time_ms = p.details.solve_time_ms;
+  s_.replan_reason = Str(p.replan_reason);
+  s_.trigger_error = p.trigger_error;
+  s_.server_id = Str(m.server_id);
+}
+
+PlanReplySample::PlanReplySample(RequestHeader header, const dds::PlanMessage& m, const std::string& frame_id,
+                                 RosTime stamp)
+    : policy_(m, frame_id, stamp) {
+  s_.request_header_guid = header.guid;
+  s_.request_header_seq = header.seq;
+  s_.policy = policy_.get();
+}
+
+namespace {
+double Yaw(const Eigen::MatrixXd& x, int t) {
+  const int n = static_cast<int>(x.cols());
+  if (x.rows() < 2 || n < 2) return 0.0;
+  const int a = t + 1 < n ? t : t - 1;
+  const double dx = x(0, a + 1) - x(0, a), dy = x(1, a + 1) - x(1, a);
+  if (dx == 0 && dy == 0) return t > 0 ? Yaw(x, t - 1) : 0.0;
+  return std::atan2(dy, dx);
+}
+geometry_msgs_msg_dds__Quaternion_ YawQuaternion(double yaw) {
+  return {0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2)};
+}
+}  // namespace
+
+PathSample::PathSample(const dds::PlanMessage& m, const std::string& frame_id, RosTime stamp) {
+  char* frame = Str(frame_id);
+  s_.header = Header(frame, stamp);
+  const Eigen::MatrixXd& x = m.plan.nominal.states;
+  if (m.plan.ok() && x.rows() >= 2) {
+    poses_.resize(static_cast<std::size_t>(x.cols()));
+    for (int t = 0; t < x.cols(); ++t) {
+      auto& pose = poses_[static_cast<std::size_t>(t)];
+      pose.header = Header(frame, RosTime::FromSeconds(stamp.seconds() + t * m.plan.dt));
+      pose.pose.position = {x(0, t), x(1, t), 0.0};
+      pose.pose.orientation = YawQuaternion(Yaw(x, t));
+    }
+  }
+  Point(s_.poses, poses_.data(), poses_.size());
+}
+
+Ellipse TwoSigmaEllipse(double sxx, double sxy, double syy) {
+  const double mean = (sxx + syy) / 2, half = (sxx - syy) / 2;
+  const double r = std::sqrt(half * half + sxy * sxy);
+  Ellipse e;
+  e.semi_major = 2 * std::sqrt(std::max(mean + r, 0.0));
+  e.semi_minor = 2 * std::sqrt(std::max(mean - r, 0.0));
+  e.angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  return e;
+}
+
+TubeSample::TubeSample(const dds::PlanMessage& m, const std::string& frame_id, RosTime stamp, int previous_markers) {
+  char* frame = Str(frame_id);
+  char* ns = Str("tlqr_tube/" + m.client_id);
+  char* empty = Str("");
+  auto marker = [&](int id, int action) {
+    visualization_msgs_msg_dds__Marker_ k{};
+    k.header = Header(frame, stamp);
+    k.ns = ns;
+    k.id = id;
+    k.type = 3;  // CYLINDER
+    k.action = action;
+    k.pose.orientation.w = 1.0;
+    k.texture_resource = k.text = k.mesh_resource = empty;
+    k.texture.header = Header(frame, stamp);
+    k.texture.format = empty;
+    k.mesh_file.filename = empty;
+    return k;
+  };
+  const Plan& p = m.plan;
+  const Eigen::MatrixXd& x = p.nominal.states;
+  if (p.ok() && p.covariance && x.rows() >= 2 && p.nx >= 2) {
+    for (int t = 0; t < static_cast<int>(p.covariance->size()) && t < x.cols(); ++t) {
+      const Eigen::MatrixXd& S = (*p.covariance)[static_cast<std::size_t>(t)];
+      const Ellipse e = TwoSigmaEllipse(S(0, 0), S(0, 1), S(1, 1));
+      auto k = marker(t, 0);  // ADD
+      k.pose.position = {x(0, t), x(1, t), 0.0};
+      k.pose.orientation = YawQuaternion(e.angle);
+      k.scale = {2 * e.semi_major, 2 * e.semi_minor, 0.01};  // diameters
+      k.color = {0.2f, 0.5f, 1.0f, 0.25f};
+      list_.push_back(k);
+    }
+  }
+  markers_ = static_cast<int>(list_.size());
+  for (int id = markers_; id < previous_markers; ++id) list_.push_back(marker(id, 2));  // DELETE
+  Point(s_.markers, list_.data(), list_.size());
+}
+
+ReplanEventSample::ReplanEventSample(const dds::ReplanEvent& e, const std::string& frame_id, RosTime stamp) {
+  s_.header = Header(Str(frame_id), stamp);
+  s_.client_id = Str(e.client_id);
+  s_.plan_id = Str(e.plan_id);
+  s_.kind = Str(KindName(e.kind));
+  s_.from_revision = e.from_revision;
+  s_.to_revision = e.to_revision;
+  s_.step = e.step;
+  s_.trigger_error = e.trigger_error;
+  s_.threshold = e.threshold;
+  s_.reason = Str(e.reason);
+  s_.status = Str(std::string(ToString(e.status)));
+  s_.message = Str(e.message);
+}
+
+dds::TrackingReport FromTrackingReport(const tlqr_msgs_msg_dds__TrackingReport_& s) {
+  dds::TrackingReport r;
+  r.client_id = Text(s.client_id);
+  r.plan_id = Text(s.plan_id);
+  r.revision = s.revision;
+  r.step = s.step;
+  const auto v = Values(s.state);
+  r.state = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  r.error = s.error;
+  return r;
+}
+
+ParticipantInfoSample::ParticipantInfoSample(const Gid& participant, const std::string& node_namespace,
+                                             const std::string& node_name, const std::vector<Gid>& readers,
+                                             const std::vector<Gid>& writers) {
+  std::memcpy(s_.gid.data, participant.data(), participant.size());
+  std::strncpy(node_.node_namespace, node_namespace.c_str(), sizeof node_.node_namespace - 1);
+  std::strncpy(node_.node_name, node_name.c_str(), sizeof node_.node_name - 1);
+  auto gids = [&](const std::vector<Gid>& list) {
+    std::vector<rmw_dds_common_msg_dds__Gid_> out(list.size());
+    for (std::size_t i = 0; i < list.size(); ++i) std::memcpy(out[i].data, list[i].data(), 16);
+    return out;
+  };
+  Point(node_.reader_gid_seq, Keep(gids(readers)), readers.size());
+  Point(node_.writer_gid_seq, Keep(gids(writers)), writers.size());
+  Point(s_.node_entities_info_seq, &node_, 1);
+}
+
+}  // namespace tlqr::ros2
