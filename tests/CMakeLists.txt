@@ -66,6 +66,9 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 add_subdirectory(netns)        # root; tests/netns/netns.sh hosts, label netns
 add_subdirectory(containers)   # root; docker/compose.yaml for real, labels containers;slow
 
+# --- the ROS 2 door on the wire, decoded by Foxglove's ROS 2 CDR (docs/ros2.md) ---
+add_subdirectory(ros2)
+
 # --- reliability and security ---
 add_subdirectory(reliability)
 

@@ -33,6 +33,7 @@ test_packages=(
   clang libclang-rt-14-dev   # tests/fuzz: libFuzzer and the sanitizers
   openssl                    # tools/security/make-pki.sh: CAs, identities, signed documents
   python3                    # tests/layers: the include check
+  nodejs                     # tests/ros2: Foxglove's ROS 2 CDR, npm ci from its lock file
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh

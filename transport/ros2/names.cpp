@@ -18,9 +18,10 @@ std::optional<std::string> NamespaceProblem(const std::string& ns) {
   if (ns.size() > 1 && ns.back() == '/') return "must not end with '/'";
   if (ns.size() > 200) return "longer than 200 characters";
   bool token_start = true;
-  for (const char c : ns) {
+  for (std::size_t i = 0; i < ns.size(); ++i) {
+    const char c = ns[i];
     if (c == '/') {
-      if (token_start && &c != ns.data()) return "must not hold \"//\"";
+      if (token_start && i > 0) return "must not hold \"//\"";
       token_start = true;
       continue;
     }
