@@ -7,6 +7,9 @@ tlqr_add_gtest(dds_test
           ${_svc}/transport/protocol/membership_test.cpp ${_svc}/transport/protocol/reply_fence_test.cpp
           ${_svc}/support/dds_domain_test.cpp
   LIBS tlqr_dds)
+tlqr_add_gtest(ros2_mapping_test
+  SOURCES ${_svc}/transport/ros2/mapping_test.cpp
+  LIBS tlqr_ros2)
 add_executable(plan_reader_child ${_svc}/transport/dds/plan_reader_child.cpp)
 target_link_libraries(plan_reader_child PRIVATE tlqr_dds tlqr_warnings)
 target_compile_definitions(dds_test PRIVATE TLQR_PLAN_READER_CHILD="$<TARGET_FILE:plan_reader_child>")

@@ -185,6 +185,39 @@ std::string LoadError(const std::string& text, std::string* path_out = nullptr) 
   return what;
 }
 
+TEST(Config, TheRos2DoorIsOffByDefaultAndItsSectionSetsIt) {
+  EXPECT_FALSE(ServerConfig{}.ros2.enabled);
+  EXPECT_EQ(ServerConfig{}.ros2.ros_namespace, "/tlqr");
+  EXPECT_EQ(ServerConfig{}.ros2.frame_id, "map");
+  const std::string path = WriteTemp(
+      "[ros2]\nenabled = true\nnamespace = \"/fleet/tlqr\"\nframe_id = \"odom\"\nnode_name = \"planner\"\n");
+  ServerConfig c;
+  LoadConfigFile(path, c);
+  std::remove(path.c_str());
+  EXPECT_TRUE(c.ros2.enabled);
+  EXPECT_EQ(c.ros2.ros_namespace, "/fleet/tlqr");
+  EXPECT_EQ(c.ros2.frame_id, "odom");
+  EXPECT_EQ(c.ros2.node_name, "planner");
+}
+
+TEST(Config, ABadRos2NameIsNamedWithWhatToGive) {
+  std::string path;
+  std::string what = LoadError("[ros2]\nnamespace = \"tlqr\"\n", &path);
+  EXPECT_EQ(what, path + ":2: ros2.namespace: is 'tlqr', must start with '/', e.g. \"/tlqr\"") << what;
+  what = LoadError("[ros2]\nnamespace = \"/a//b\"\n", &path);
+  EXPECT_NE(what.find("ros2.namespace: is '/a//b', must not hold \"//\""), std::string::npos) << what;
+  what = LoadError("[ros2]\nnamespace = \"/tlqr/\"\n", &path);
+  EXPECT_NE(what.find("must not end with '/'"), std::string::npos) << what;
+  what = LoadError("[ros2]\nnode_name = \"tlqr-server\"\n", &path);
+  EXPECT_NE(what.find("ros2.node_name: is 'tlqr-server', may hold only letters, digits and '_'"), std::string::npos)
+      << what;
+  what = LoadError("[ros2]\nframe_id = \"my map\"\n", &path);
+  EXPECT_NE(what.find("ros2.frame_id"), std::string::npos) << what;
+  what = LoadError("[ros2]\nenable = true\n", &path);
+  EXPECT_NE(what.find("ros2.enable: unknown key"), std::string::npos) << what;
+  EXPECT_EQ(LoadError("[ros2]\nnamespace = \"/\"\n"), "") << "the root namespace is fine";
+}
+
 TEST(Config, AFileErrorNamesTheFileTheLineAndTheKeyAsWritten) {
   std::string path;
   std::string what = LoadError("[server]\nworkers = 1\n\nlog_level = \"loud\"\n", &path);
