@@ -196,6 +196,7 @@ std::optional<ConfigProblem> Validate(const ServerConfig& c) {
   k.AtLeast("monitor.cooldown_ms", c.monitor.cooldown.count(), int64_t{0}, "wall time with no replan after one; 0 = none");
   k.AtLeast("monitor.replan_deadline_ms", c.monitor.replan_deadline.count(), int64_t{1}, "the solve budget of a replan");
   if (const auto why = ros2::NamespaceProblem(c.ros2.ros_namespace)) k.Fail("ros2.namespace", "is " + Quote(c.ros2.ros_namespace) + ", " + *why);
+  k.Name("ros2.distro", c.ros2.distro, ros2::kDistros, "a ROS 2 release whose graph entry the server writes");
   if (const auto why = ros2::NodeNameProblem(c.ros2.node_name)) k.Fail("ros2.node_name", "is " + Quote(c.ros2.node_name) + ", " + *why);
   if (c.ros2.frame_id.size() > kMaxIdLength || c.ros2.frame_id.find_first_of(" \t\n") != std::string::npos) {
     k.Fail("ros2.frame_id", "must be at most " + std::to_string(kMaxIdLength) + " characters, with no spaces");
@@ -268,6 +269,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.Get("namespace", c.ros2.ros_namespace);
     s.Get("frame_id", c.ros2.frame_id);
     s.Get("node_name", c.ros2.node_name);
+    s.Get("distro", c.ros2.distro);
     s.RejectUnknown();
   }
   if (auto problem = Validate(c)) {

@@ -34,6 +34,8 @@ struct Ros2Config {
   std::string ros_namespace = "/tlqr";  ///< service <ns>/plan, topics <ns>/path, ...
   std::string frame_id = "map";         ///< header.frame_id of what the door publishes
   std::string node_name = "tlqr_server";  ///< the node `ros2 node list` shows (namespace "/")
+  /// Whose graph entry to write (ros2::kDistros): "jazzy" (Iron and later) or "humble".
+  std::string distro = "jazzy";
 };
 
 struct ServerConfig {

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -41,7 +42,9 @@ struct Ros2Door::Impl {
   dds::Topic<visualization_msgs_msg_dds__MarkerArray_> tube_topic;
   dds::Topic<tlqr_msgs_msg_dds__TrackingReport_> tracking_topic;
   dds::Topic<tlqr_msgs_msg_dds__ReplanEvent_> event_topic;
-  dds::Topic<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_> graph_topic;
+  // The graph entry: Jazzy's sample (16-octet Gid) or Humble's (24), one of them.
+  std::optional<dds::Topic<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>> graph_topic;
+  std::optional<dds::Topic<tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo_>> humble_graph_topic;
   dds::Topic<tlqr_idl_ReplanEvent> native_events_topic;
   dds::Reader<tlqr_msgs_srv_dds__Plan_Request_> requests;
   dds::Writer<tlqr_msgs_srv_dds__Plan_Response_> replies;
@@ -50,7 +53,8 @@ struct Ros2Door::Impl {
   dds::Writer<visualization_msgs_msg_dds__MarkerArray_> tubes;
   dds::Reader<tlqr_msgs_msg_dds__TrackingReport_> tracking;
   dds::Writer<tlqr_msgs_msg_dds__ReplanEvent_> events;
-  dds::Writer<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_> graph;
+  std::optional<dds::Writer<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>> graph;
+  std::optional<dds::Writer<tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo_>> humble_graph;
   dds::Reader<tlqr_idl_ReplanEvent> native_events;  // the monitor's, on this participant
   dds::GuardCondition stop;
   dds::WaitSet waitset;
@@ -72,7 +76,6 @@ struct Ros2Door::Impl {
         tube_topic(p, names.Topic("tube").c_str()),
         tracking_topic(p, names.Topic("tracking").c_str()),
         event_topic(p, names.Topic("replan_event").c_str()),
-        graph_topic(p, ros2::kDiscoveryTopic),
         native_events_topic(p),
         requests(p, request_topic, ros2::RosQos()),
         replies(p, reply_topic, ros2::RosQos()),
@@ -81,13 +84,19 @@ struct Ros2Door::Impl {
         tubes(p, tube_topic, ros2::RosQos()),
         tracking(p, tracking_topic, ros2::RosQos()),
         events(p, event_topic, ros2::RosQos()),
-        graph(p, graph_topic, ros2::RosQos(1, /*transient_local=*/true)),
         native_events(p, native_events_topic, dds::qos::ReplanEvent()),
         stop(p), waitset(p) {
     waitset.Attach(requests.read_condition(), kRequests);
     waitset.Attach(tracking.read_condition(), kTracking);
     waitset.Attach(native_events.read_condition(), kEvents);
     waitset.Attach(stop.get(), kStop);
+    if (config.distro == "humble") {
+      humble_graph_topic.emplace(p, ros2::kDiscoveryTopic);
+      humble_graph.emplace(p, *humble_graph_topic, ros2::RosQos(1, /*transient_local=*/true));
+    } else {
+      graph_topic.emplace(p, ros2::kDiscoveryTopic);
+      graph.emplace(p, *graph_topic, ros2::RosQos(1, /*transient_local=*/true));
+    }
     Announce();
     spdlog::info("ROS 2: service {} ({}), topics {}, {}, {}, {}, {}; node /{}", names.Ros("plan"),
                  names.ServiceRequest("plan"), names.Topic("policy"), names.Topic("path"), names.Topic("tube"),
@@ -99,8 +108,13 @@ struct Ros2Door::Impl {
     const std::vector<ros2::Gid> readers{GidOf(requests.get()), GidOf(tracking.get())};
     const std::vector<ros2::Gid> writers{GidOf(replies.get()), GidOf(policies.get()), GidOf(paths.get()),
                                          GidOf(tubes.get()), GidOf(events.get())};
-    const ros2::ParticipantInfoSample info(GidOf(participant.get()), "/", config.node_name, readers, writers);
-    graph.Write(info.get());
+    if (humble_graph) {
+      const ros2::HumbleParticipantInfoSample info(GidOf(participant.get()), "/", config.node_name, readers, writers);
+      humble_graph->Write(info.get());
+    } else {
+      const ros2::ParticipantInfoSample info(GidOf(participant.get()), "/", config.node_name, readers, writers);
+      graph->Write(info.get());
+    }
   }
 
   void Loop() {

@@ -68,11 +68,13 @@ std::string Wire(std::vector<std::string> args, const std::string& log) {
 }
 
 /// Foxglove-decodes a raw sample of `type`.
-Json Decode(const std::string& type, const std::string& bytes, const std::string& name, bool service = false) {
+Json Decode(const std::string& type, const std::string& bytes, const std::string& name, bool service = false,
+           bool humble = false) {
   const std::string in = Tmp(name + ".bin");
   std::ofstream(in, std::ios::binary) << bytes;
   std::vector<std::string> args{"decode", type, in};
   if (service) args.push_back("--service");
+  if (humble) args.push_back("--humble");
   const std::string out = Wire(args, Tmp(name + ".json"));
   try {
     return Json::parse(out);
@@ -288,14 +290,45 @@ std::vector<Endpoint> Discovered(dds_entity_t participant, dds_entity_t builtin,
   return out;
 }
 
+// What rmw_cyclonedds_cpp makes of a ROS 2 topic or service (docs/ros2.md, "Wire format"):
+//  - DDS topic names: "rt" + the ROS topic name; a service's "rq" + name + "Request" and
+//    "rr" + name + "Reply" (rmw_node.cpp: make_fqtopic with ros_topic_prefix "rt",
+//    ros_service_requester_prefix "rq", ros_service_response_prefix "rr", suffixes
+//    "Request"/"Reply"); the graph topic "ros_discovery_info" without prefix.
+//  - type names: pkg::msg::dds_::Name_, pkg::srv::dds_::Name_Request_ / _Response_
+//    (rmw_cyclonedds_cpp's create_type_name: namespace + "::dds_::" + name + "_").
+//  - QoS (create_readwrite_qos): reliable, keep last depth, volatile unless transient-local;
+//    ROS 2's default profile (rmw_qos_profile_default) has depth 10, services
+//    (rmw_qos_profile_services_default) likewise; ros_discovery_info keep last 1,
+//    transient-local (rmw_init: the graph publisher's QoS).
+//  - data representation XCDR1 (final types: encapsulation 0x0001, CDR little endian).
+struct Expected {
+  const char* topic;
+  const char* type;
+  bool writer;  ///< the server writes it (else reads it)
+  bool transient_local;
+  int depth;
+};
+constexpr Expected kExpected[] = {
+    {"rq/tlqr/planRequest", "tlqr_msgs::srv::dds_::Plan_Request_", false, false, 10},
+    {"rr/tlqr/planReply", "tlqr_msgs::srv::dds_::Plan_Response_", true, false, 10},
+    {"rt/tlqr/policy", "tlqr_msgs::msg::dds_::Policy_", true, true, 10},
+    {"rt/tlqr/path", "nav_msgs::msg::dds_::Path_", true, true, 10},
+    {"rt/tlqr/tube", "visualization_msgs::msg::dds_::MarkerArray_", true, false, 10},
+    {"rt/tlqr/replan_event", "tlqr_msgs::msg::dds_::ReplanEvent_", true, false, 10},
+    {"rt/tlqr/tracking", "tlqr_msgs::msg::dds_::TrackingReport_", false, false, 10},
+    {"ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", true, true, 1},
+};
+
+
 class Ros2Wire : public ::testing::Test {
  protected:
   void SetUp() override {
     unsetenv("CYCLONEDDS_URI");
-    server_ = std::make_unique<Process>(
-        std::vector<std::string>{TLQR_SERVER_EXE, "--domain", std::to_string(domain_), "--log-level", "debug",
-                                 "--workers", "1", "--ros2"},
-        Tmp("server.log"));
+    std::vector<std::string> argv{TLQR_SERVER_EXE, "--domain", std::to_string(domain_), "--log-level", "debug",
+                                  "--workers", "1", "--ros2"};
+    for (const auto& a : ExtraArgs()) argv.push_back(a);
+    server_ = std::make_unique<Process>(argv, Tmp("server.log"));
     participant_ = std::make_unique<dds::Participant>(dds::DomainOptions{domain_, ""});
     native_topic_ = std::make_unique<dds::Topic<tlqr_idl_Plan>>(*participant_);
     native_ = std::make_unique<dds::Reader<tlqr_idl_Plan>>(*participant_, *native_topic_, dds::qos::PlanReader());
@@ -309,6 +342,88 @@ class Ros2Wire : public ::testing::Test {
     if (HasFailure() && server_) std::cerr << "---- server log ----\n" << server_->Log();
   }
   dds_entity_t pp() const { return participant_->get(); }
+  virtual std::vector<std::string> ExtraArgs() { return {}; }
+
+  /// The server's endpoints on the topics of kExpected, from the discovery data; checks
+  /// each against kExpected and returns them by topic (`participant`: the server's GUID).
+  std::map<std::string, Endpoint> ExpectEndpoints(std::string* participant_out) {
+    std::set<std::string> pub_topics, sub_topics;
+    for (const auto& e : kExpected) (e.writer ? pub_topics : sub_topics).insert(e.topic);
+    const auto pubs = Discovered(pp(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, pub_topics, pub_topics.size());
+    const auto subs = Discovered(pp(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, sub_topics, sub_topics.size());
+    std::map<std::string, Endpoint> all;
+    for (const auto& e : pubs) all[e.topic] = e;
+    for (const auto& e : subs) all[e.topic] = e;
+    std::string participant;
+    for (const auto& x : kExpected) {
+      SCOPED_TRACE(x.topic);
+      if (!all.count(x.topic)) {
+        ADD_FAILURE() << "the server has no " << (x.writer ? "writer" : "reader") << " on " << x.topic;
+        continue;
+      }
+      const Endpoint& e = all[x.topic];
+      std::cout << (x.writer ? "writer " : "reader ") << e.topic << "  type " << e.type << "  "
+                << (e.reliability == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort") << ", "
+                << (e.durability == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local" : "volatile")
+                << (e.has_history ? ", keep last " + std::to_string(e.depth) : std::string(", history not announced"))
+                << ", representation " << (e.representations.empty() ? -1 : e.representations[0]) << "\n";
+      EXPECT_EQ(e.type, x.type);
+      EXPECT_EQ(e.reliability, DDS_RELIABILITY_RELIABLE);
+      EXPECT_EQ(e.durability, x.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+      if (e.has_history) {
+        EXPECT_EQ(e.history, DDS_HISTORY_KEEP_LAST);
+        EXPECT_EQ(e.depth, x.depth);
+      }
+      EXPECT_EQ(e.representations, std::vector<dds_data_representation_id_t>{DDS_DATA_REPRESENTATION_XCDR1});
+      if (participant.empty()) participant = e.participant;
+      EXPECT_EQ(e.participant, participant) << "all on the server's one participant";
+    }
+    *participant_out = participant;
+    return all;
+  }
+
+  /// The ros_discovery_info sample: the participant `participant` with one node, /tlqr_server,
+  /// whose readers and writers are the door's endpoints of `all`. Humble: a 24-octet Gid, the
+  /// GUID then 8 zero octets.
+  void ExpectGraphEntry(std::map<std::string, Endpoint>& all, const std::string& participant, bool humble) {
+    // Humble's layout under rmw_dds_common's type name (the reader's type only checks the
+    // sample's layout when it arrives; the values are Foxglove's).
+    static const dds_topic_descriptor_t humble_type = [] {
+      dds_topic_descriptor_t d = tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo__desc;
+      d.m_typename = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
+      return d;
+    }();
+    RawReader graph(pp(), humble ? &humble_type : &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                    "ros_discovery_info", true);
+    const std::string bytes = graph.WaitUntil([&](const std::string&) { return true; });
+    ASSERT_FALSE(bytes.empty());
+    const Json info = Decode("rmw_dds_common/msg/ParticipantEntitiesInfo", bytes, "graph", false, humble)["message"];
+    auto gid_hex = [&](const Json& gid) {
+      std::string s;
+      EXPECT_EQ(gid["data"].size(), humble ? 24u : 16u);
+      for (std::size_t i = 0; i < gid["data"].size(); ++i) {
+        const auto b = static_cast<unsigned char>(gid["data"][i].get<int>());
+        if (i < 16) {
+          s += Hex(&b, 1);
+        } else {
+          EXPECT_EQ(b, 0) << "octet " << i << " of a Humble Gid";
+        }
+      }
+      return s;
+    };
+    EXPECT_EQ(gid_hex(info["gid"]), participant);
+    ASSERT_EQ(info["node_entities_info_seq"].size(), 1u);
+    const Json& node = info["node_entities_info_seq"][0];
+    EXPECT_EQ(node["node_namespace"], "/");
+    EXPECT_EQ(node["node_name"], "tlqr_server");
+    std::set<std::string> writers, readers;
+    for (const auto& g : node["writer_gid_seq"]) writers.insert(gid_hex(g));
+    for (const auto& g : node["reader_gid_seq"]) readers.insert(gid_hex(g));
+    for (const auto& x : kExpected) {
+      if (std::string(x.topic) == "ros_discovery_info") continue;
+      EXPECT_TRUE((x.writer ? writers : readers).count(all[x.topic].guid)) << x.topic << " not in the node's entities";
+    }
+  }
 
   /// The server's own tlqr/plan sample of (client, request id, revision).
   std::optional<dds::PlanMessage> NativePlan(const std::string& client, const std::string& request_id,
@@ -563,89 +678,30 @@ TEST_F(Ros2Wire, ATrackingReportOnTheRosTopicMakesTheMonitorReplan) {
   ExpectPolicyIs(policy, *revision);
 }
 
-// What rmw_cyclonedds_cpp makes of a ROS 2 topic or service (docs/ros2.md, "Wire format"):
-//  - DDS topic names: "rt" + the ROS topic name; a service's "rq" + name + "Request" and
-//    "rr" + name + "Reply" (rmw_node.cpp: make_fqtopic with ros_topic_prefix "rt",
-//    ros_service_requester_prefix "rq", ros_service_response_prefix "rr", suffixes
-//    "Request"/"Reply"); the graph topic "ros_discovery_info" without prefix.
-//  - type names: pkg::msg::dds_::Name_, pkg::srv::dds_::Name_Request_ / _Response_
-//    (rmw_cyclonedds_cpp's create_type_name: namespace + "::dds_::" + name + "_").
-//  - QoS (create_readwrite_qos): reliable, keep last depth, volatile unless transient-local;
-//    ROS 2's default profile (rmw_qos_profile_default) has depth 10, services
-//    (rmw_qos_profile_services_default) likewise; ros_discovery_info keep last 1,
-//    transient-local (rmw_init: the graph publisher's QoS).
-//  - data representation XCDR1 (final types: encapsulation 0x0001, CDR little endian).
-struct Expected {
-  const char* topic;
-  const char* type;
-  bool writer;  ///< the server writes it (else reads it)
-  bool transient_local;
-  int depth;
-};
-constexpr Expected kExpected[] = {
-    {"rq/tlqr/planRequest", "tlqr_msgs::srv::dds_::Plan_Request_", false, false, 10},
-    {"rr/tlqr/planReply", "tlqr_msgs::srv::dds_::Plan_Response_", true, false, 10},
-    {"rt/tlqr/policy", "tlqr_msgs::msg::dds_::Policy_", true, true, 10},
-    {"rt/tlqr/path", "nav_msgs::msg::dds_::Path_", true, true, 10},
-    {"rt/tlqr/tube", "visualization_msgs::msg::dds_::MarkerArray_", true, false, 10},
-    {"rt/tlqr/replan_event", "tlqr_msgs::msg::dds_::ReplanEvent_", true, false, 10},
-    {"rt/tlqr/tracking", "tlqr_msgs::msg::dds_::TrackingReport_", false, false, 10},
-    {"ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", true, true, 1},
-};
-
 TEST_F(Ros2Wire, DiscoveredEndpointsHaveRmwCycloneddsNamesTypesQosAndRepresentation) {
-  std::set<std::string> pub_topics, sub_topics;
-  for (const auto& e : kExpected) (e.writer ? pub_topics : sub_topics).insert(e.topic);
-  const auto pubs = Discovered(pp(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, pub_topics, pub_topics.size());
-  const auto subs = Discovered(pp(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, sub_topics, sub_topics.size());
-  std::map<std::string, Endpoint> all;
-  for (const auto& e : pubs) all[e.topic] = e;
-  for (const auto& e : subs) all[e.topic] = e;
   std::string participant;
-  for (const auto& x : kExpected) {
-    SCOPED_TRACE(x.topic);
-    ASSERT_TRUE(all.count(x.topic)) << "the server has no " << (x.writer ? "writer" : "reader") << " on " << x.topic;
-    const Endpoint& e = all[x.topic];
-    std::cout << (x.writer ? "writer " : "reader ") << e.topic << "  type " << e.type << "  "
-              << (e.reliability == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort") << ", "
-              << (e.durability == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local" : "volatile")
-              << (e.has_history ? ", keep last " + std::to_string(e.depth) : std::string(", history not announced"))
-              << ", representation " << (e.representations.empty() ? -1 : e.representations[0]) << "\n";
-    EXPECT_EQ(e.type, x.type);
-    EXPECT_EQ(e.reliability, DDS_RELIABILITY_RELIABLE);
-    EXPECT_EQ(e.durability, x.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-    if (e.has_history) {
-      EXPECT_EQ(e.history, DDS_HISTORY_KEEP_LAST);
-      EXPECT_EQ(e.depth, x.depth);
-    }
-    EXPECT_EQ(e.representations, std::vector<dds_data_representation_id_t>{DDS_DATA_REPRESENTATION_XCDR1});
-    if (participant.empty()) participant = e.participant;
-    EXPECT_EQ(e.participant, participant) << "all on the server's one participant";
-  }
-
+  auto all = ExpectEndpoints(&participant);
+  ASSERT_FALSE(participant.empty());
   // ros_discovery_info: the server's participant with one node, /tlqr_server, listing the
   // door's readers and writers by GUID (rmw_dds_common Gid: the 16-octet GUID).
-  RawReader graph(pp(), &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, "ros_discovery_info", true);
-  const std::string bytes = graph.WaitUntil([&](const std::string&) { return true; });
-  ASSERT_FALSE(bytes.empty());
-  const Json info = Decode("rmw_dds_common/msg/ParticipantEntitiesInfo", bytes, "graph")["message"];
-  auto gid_hex = [](const Json& gid) {
-    std::string s;
-    for (const auto& b : gid["data"]) s += Hex(std::array<unsigned char, 1>{static_cast<unsigned char>(b.get<int>())}.data(), 1);
-    return s;
-  };
-  EXPECT_EQ(gid_hex(info["gid"]), participant);
-  ASSERT_EQ(info["node_entities_info_seq"].size(), 1u);
-  const Json& node = info["node_entities_info_seq"][0];
-  EXPECT_EQ(node["node_namespace"], "/");
-  EXPECT_EQ(node["node_name"], "tlqr_server");
-  std::set<std::string> writers, readers;
-  for (const auto& g : node["writer_gid_seq"]) writers.insert(gid_hex(g));
-  for (const auto& g : node["reader_gid_seq"]) readers.insert(gid_hex(g));
-  for (const auto& x : kExpected) {
-    if (std::string(x.topic) == "ros_discovery_info") continue;
-    EXPECT_TRUE((x.writer ? writers : readers).count(all[x.topic].guid)) << x.topic << " not in the node's entities";
+  ExpectGraphEntry(all, participant, /*humble=*/false);
+}
+
+/// The same server configured for ROS 2 Humble ([ros2] distro = "humble").
+class Ros2WireHumble : public Ros2Wire {
+ protected:
+  std::vector<std::string> ExtraArgs() override {
+    const std::string path = Tmp("humble.toml");
+    std::ofstream(path) << "[ros2]\nenabled = true\ndistro = \"humble\"\n";
+    return {"--config", path};
   }
+};
+
+TEST_F(Ros2WireHumble, TheGraphEntryHasHumbleGidsAndTheEndpointsAreTheSame) {
+  std::string participant;
+  auto all = ExpectEndpoints(&participant);
+  ASSERT_FALSE(participant.empty());
+  ExpectGraphEntry(all, participant, /*humble=*/true);
 }
 
 }  // namespace

@@ -9,7 +9,8 @@
 //       (decimal) the rmw_cyclonedds_cpp request header goes between the 4-byte CDR
 //       encapsulation header and the message: GUID as a uint64, SEQ as an int64.
 //   node wire.js decode TYPE IN.bin [--service]           prints the message as JSON; with
-//       --service IN.bin starts with the request header, printed as "request_header".
+//       --service IN.bin starts with the request header, printed as "request_header";
+//       with --humble rmw_dds_common's Gid is Humble's (24 octets).
 // TYPE: pkg/msg/Name or pkg/srv/Name_Request / pkg/srv/Name_Response.
 "use strict";
 const fs = require("fs");
@@ -32,6 +33,7 @@ const kRmwDdsCommon = {
 // Every .msg text we own, by "pkg/Name"; a service's parts as "pkg/Name_Request" / "_Response".
 function ownTexts() {
   const texts = { ...kRmwDdsCommon };
+  if (humble) texts["rmw_dds_common/Gid"] = "uint8[24] data\n";  // Humble's Gid.msg: char[24] data
   for (const f of fs.readdirSync(path.join(kTlqrMsgs, "msg"))) {
     texts["tlqr_msgs/" + path.basename(f, ".msg")] = fs.readFileSync(path.join(kTlqrMsgs, "msg", f), "utf8");
   }
@@ -109,8 +111,11 @@ function toJson(value) {
   );
 }
 
+let humble = false;
+
 function main(argv) {
   const [command, type, input, ...rest] = argv;
+  humble = rest.includes("--humble");
   const defs = definitions(type);
   if (command === "encode") {
     const [output, guid, seq] = rest;

@@ -336,20 +336,4 @@ dds::TrackingReport FromTrackingReport(const tlqr_msgs_msg_dds__TrackingReport_&
   return r;
 }
 
-ParticipantInfoSample::ParticipantInfoSample(const Gid& participant, const std::string& node_namespace,
-                                             const std::string& node_name, const std::vector<Gid>& readers,
-                                             const std::vector<Gid>& writers) {
-  std::memcpy(s_.gid.data, participant.data(), participant.size());
-  std::strncpy(node_.node_namespace, node_namespace.c_str(), sizeof node_.node_namespace - 1);
-  std::strncpy(node_.node_name, node_name.c_str(), sizeof node_.node_name - 1);
-  auto gids = [&](const std::vector<Gid>& list) {
-    std::vector<rmw_dds_common_msg_dds__Gid_> out(list.size());
-    for (std::size_t i = 0; i < list.size(); ++i) std::memcpy(out[i].data, list[i].data(), 16);
-    return out;
-  };
-  Point(node_.reader_gid_seq, Keep(gids(readers)), readers.size());
-  Point(node_.writer_gid_seq, Keep(gids(writers)), writers.size());
-  Point(s_.node_entities_info_seq, &node_, 1);
-}
-
 }  // namespace tlqr::ros2

@@ -10,6 +10,8 @@
 
 #include <array>
 #include <chrono>
+#include <cstring>
+#include <type_traits>
 #include <memory>
 #include <optional>
 #include <cstdint>
@@ -135,16 +137,45 @@ class ReplanEventSample : Storage {
 dds::TrackingReport FromTrackingReport(const tlqr_msgs_msg_dds__TrackingReport_& s);
 
 /// rmw_dds_common/ParticipantEntitiesInfo: one node (namespace, name) of participant `gid`
-/// with these readers and writers (GUIDs of 16 octets).
+/// with these readers and writers (GUIDs of 16 octets). `Info` is the Jazzy sample (Gid of
+/// 16 octets) or the Humble one (24: the GUID, then zeros).
 using Gid = std::array<std::uint8_t, 16>;
-class ParticipantInfoSample : Storage {
+template <class Info>
+class BasicParticipantInfoSample : Storage {
  public:
-  ParticipantInfoSample(const Gid& participant, const std::string& node_namespace, const std::string& node_name,
-                        const std::vector<Gid>& readers, const std::vector<Gid>& writers);
-  const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_& get() const { return s_; }
+  BasicParticipantInfoSample(const Gid& participant, const std::string& node_namespace,
+                             const std::string& node_name, const std::vector<Gid>& readers,
+                             const std::vector<Gid>& writers) {
+    using GidSample = std::remove_reference_t<decltype(*s_.node_entities_info_seq._buffer->reader_gid_seq._buffer)>;
+    auto copy = [](const Gid& from, GidSample& to) {
+      std::memset(to.data, 0, sizeof to.data);
+      std::memcpy(to.data, from.data(), from.size());
+    };
+    copy(participant, s_.gid);
+    std::strncpy(node_.node_namespace, node_namespace.c_str(), sizeof node_.node_namespace - 1);
+    std::strncpy(node_.node_name, node_name.c_str(), sizeof node_.node_name - 1);
+    auto gids = [&](const std::vector<Gid>& list) {
+      std::vector<GidSample> out(list.size());
+      for (std::size_t i = 0; i < list.size(); ++i) copy(list[i], out[i]);
+      return out;
+    };
+    auto point = [](auto& seq, auto* data, std::size_t n) {
+      seq._maximum = seq._length = static_cast<uint32_t>(n);
+      seq._buffer = n == 0 ? nullptr : data;
+      seq._release = false;
+    };
+    point(node_.reader_gid_seq, Keep(gids(readers)), readers.size());
+    point(node_.writer_gid_seq, Keep(gids(writers)), writers.size());
+    point(s_.node_entities_info_seq, &node_, 1);
+  }
+  const Info& get() const { return s_; }
+
  private:
-  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node_{};
-  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ s_{};
+  Info s_{};
+  std::remove_reference_t<decltype(*Info{}.node_entities_info_seq._buffer)> node_{};
 };
+using ParticipantInfoSample = BasicParticipantInfoSample<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_>;
+using HumbleParticipantInfoSample =
+    BasicParticipantInfoSample<tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo_>;
 
 }  // namespace tlqr::ros2

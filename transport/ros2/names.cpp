@@ -44,6 +44,15 @@ std::optional<std::string> NodeNameProblem(const std::string& name) {
   return std::nullopt;
 }
 
+const dds_topic_descriptor_t* HumbleGraphDescriptor() {
+  static const dds_topic_descriptor_t renamed = [] {
+    dds_topic_descriptor_t d = tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo__desc;
+    d.m_typename = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
+    return d;
+  }();
+  return &renamed;
+}
+
 dds::Qos RosQos(int depth, bool transient_local) {
   dds::Qos q;
   dds_qos_t* raw = q.raw();

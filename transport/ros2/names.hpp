@@ -29,6 +29,14 @@ struct Names {
 /// The topic of the ROS 2 graph (rmw_dds_common): every participant announces its nodes here.
 inline constexpr const char* kDiscoveryTopic = "ros_discovery_info";
 
+/// The ROS 2 releases whose graph entry differs: "humble" (rmw_dds_common's Gid has 24
+/// octets) and "jazzy" (16 octets: Iron and later).
+inline constexpr const char* kDistros[] = {"humble", "jazzy"};
+
+/// The descriptor of tlqr_humble::rmw_dds_common::dds_::ParticipantEntitiesInfo_ under
+/// Humble's type name, rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_.
+const dds_topic_descriptor_t* HumbleGraphDescriptor();
+
 /// Why `ns` is no usable ROS namespace (nullopt: usable): it must start with '/', not end
 /// with one (except "/" itself), and hold only letters, digits, '_' and '/' with no "//",
 /// no token starting with a digit.
@@ -61,4 +69,8 @@ TLQR_ROS2_TYPE(nav_msgs_msg_dds__Path_)
 TLQR_ROS2_TYPE(visualization_msgs_msg_dds__MarkerArray_)
 TLQR_ROS2_TYPE(rmw_dds_common_msg_dds__ParticipantEntitiesInfo_)
 #undef TLQR_ROS2_TYPE
+template <>
+struct TopicTraits<tlqr_humble_rmw_dds_common_dds__ParticipantEntitiesInfo_> {
+  static const dds_topic_descriptor_t* descriptor() { return ros2::HumbleGraphDescriptor(); }
+};
 }  // namespace tlqr::dds
