@@ -154,7 +154,14 @@ struct Ros2Door::Impl {
       }
       spdlog::debug("ROS 2 request {}/{} (header {:016x}/{})", call.message.client_id, call.message.request_id,
                     call.header.guid, call.header.seq);
-      submit(std::make_shared<const dds::RequestMessage>(std::move(call.message)));
+      const std::pair<std::string, std::string> key{call.message.client_id, call.message.request_id};
+      if (!submit(std::make_shared<const dds::RequestMessage>(std::move(call.message)))) {
+        std::lock_guard lock(mutex);  // another server answers: nothing will come back here
+        if (auto it = waiting.find(key); it != waiting.end()) {
+          std::erase(it->second, call.header);
+          if (it->second.empty()) waiting.erase(it);
+        }
+      }
     }
   }
 

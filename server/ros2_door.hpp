@@ -26,8 +26,9 @@ namespace tlqr::server {
 
 class Ros2Door {
  public:
-  /// Hands a request to the server's intake (any thread).
-  using Submit = std::function<void(std::shared_ptr<const dds::RequestMessage>)>;
+  /// Hands a request to the server's intake (any thread); false when this server leaves it
+  /// to another one (scale-out: the client's owner answers).
+  using Submit = std::function<bool(std::shared_ptr<const dds::RequestMessage>)>;
   /// Hands a tracking report, with the participant (GUID hex) whose writer sent it, to the
   /// monitor.
   using Report = std::function<void(const dds::TrackingReport&, const std::string& sender)>;

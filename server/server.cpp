@@ -133,7 +133,7 @@ struct Server::Impl {
     if (config.ros2.enabled && !config.monitor_only) {
       ros2 = std::make_unique<Ros2Door>(
           participant, config.ros2, config.server_id,
-          [this](std::shared_ptr<const dds::RequestMessage> m) { SubmitForeign(std::move(m)); },
+          [this](std::shared_ptr<const dds::RequestMessage> m) { return SubmitForeign(std::move(m)); },
           [this](const dds::TrackingReport& r, const std::string& sender) {
             if (monitor) monitor->Report(r, sender);
           });
@@ -145,16 +145,19 @@ struct Server::Impl {
   }
 
   /// A request from another door (ROS 2): judged like one read from tlqr/plan_request,
-  /// untargeted (its client's owner answers), under `intake`; any thread.
-  void SubmitForeign(std::shared_ptr<const dds::RequestMessage> m) {
+  /// untargeted (its client's owner answers), under `intake`; any thread. False when it is
+  /// left to another server.
+  bool SubmitForeign(std::shared_ptr<const dds::RequestMessage> m) {
     std::lock_guard lock(intake);
     t_in_intake = true;
-    if (OwnerIsMe(m->client_id)) {
+    const bool mine = OwnerIsMe(m->client_id);
+    if (mine) {
       OnRequest(std::move(m));
     } else {
       ++ignored_total;
     }
     t_in_intake = false;
+    return mine;
   }
 
   std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
