@@ -29,6 +29,17 @@ struct MonitorConfig {
   bool client_partitions = false;
 };
 
+/// The ROS 2 door (docs/ros2.md): the Plan service and the plan, path, tube, tracking and
+/// replan-event topics of ROS 2 over rmw_cyclonedds_cpp's conventions, beside the tlqr topics.
+struct Ros2Config {
+  bool enabled = false;
+  std::string ros_namespace = "/tlqr";  ///< service <ns>/plan, topics <ns>/path, ...
+  std::string frame_id = "map";         ///< header.frame_id of what the door publishes
+  std::string node_name = "tlqr_server";  ///< the node `ros2 node list` shows (namespace "/")
+  /// Whose graph entry to write (ros2::kDistros): "jazzy" (Iron and later) or "humble".
+  std::string distro = "jazzy";
+};
+
 struct ServerConfig {
   dds::DomainOptions dds;
   std::string server_id;           ///< empty = "<host>-<pid>"
@@ -41,6 +52,7 @@ struct ServerConfig {
   /// resident pages (a first touch is costly: measured in docs/benchmarks.md). 0 = none.
   std::size_t heap_reserve_bytes = 64u << 20;
   MonitorConfig monitor;
+  Ros2Config ros2;
   bool monitor_only = false;       ///< no request service: only the replanning monitor
   /// Each client's plans in its own partition, "tlqr/client/<client id>" (docs/protocol.md,
   /// "Client partitions"): with DDS Security permissions, an identity then reads only its
