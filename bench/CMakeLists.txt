@@ -34,3 +34,12 @@ add_dependencies(scaleout_bench tlqr_server)
 add_executable(start_search start_search.cpp)
 target_link_libraries(start_search PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
 target_include_directories(start_search PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# Fleet capacity: N simulated robots (each its own client) against servers it starts;
+# replans/s, latency, missed control deadlines, lost replies, CPU per plan, memory.
+add_executable(fleet_bench fleet_bench.cpp)
+target_include_directories(fleet_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration
+                           ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(fleet_bench PRIVATE tlqr_client_lib tlqr_sim tlqr_problem CLI11::CLI11 tlqr_warnings)
+target_compile_definitions(fleet_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
+add_dependencies(fleet_bench tlqr_server)

@@ -282,6 +282,7 @@ struct Client::Impl {
     if (!stale_against) {
       accepted.fetch_add(1, std::memory_order_release);
       changed.notify_all();
+      if (options.on_plan) options.on_plan(m);
     } else if (options.on_stale) {
       options.on_stale(*m, *stale_against);
     }
@@ -399,6 +400,8 @@ std::optional<dds::PlanMessage> Client::WaitReply(const std::string& request_id,
   if (auto reply = impl_->WaitReply(request_id, deadline)) return *reply;  // copied unlocked
   return std::nullopt;
 }
+
+void Client::Forget(const std::string& request_id) { impl_->Forget(request_id); }
 
 int Client::ReplyCount(const std::string& request_id) const {
   std::lock_guard lock(impl_->mutex);

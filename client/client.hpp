@@ -32,6 +32,10 @@ struct ClientOptions {
   /// answer at target epoch `stale.target_epoch` to a request this client has since
   /// addressed to another server (epoch `current`). E.g. the CLI prints a line.
   std::function<void(const dds::PlanMessage& stale, int current)> on_stale = {};
+  /// Called (on the receive thread, no lock held) for every plan accepted: a reply or a
+  /// revision past the fence, after waiters were woken. E.g. a fleet of simulated robots
+  /// in one process takes its plans from here instead of a thread per robot waiting.
+  std::function<void(const std::shared_ptr<const dds::PlanMessage>& plan)> on_plan = {};
   /// A caller waiting for a reply (RequestPlan, WaitReply) first polls for it this long, then
   /// blocks. 0 (the default): it blocks at once. Polling saves the wake-up of the waiting
   /// thread and keeps its core awake (measured in docs/benchmarks.md "Service"). It costs up
@@ -93,6 +97,9 @@ class Client {
   std::vector<std::pair<dds::ServerStatus, bool>> Servers() const;
   /// The first reply to `request_id`, waiting until `deadline`; nullopt on timeout.
   std::optional<dds::PlanMessage> WaitReply(const std::string& request_id, Clock::time_point deadline);
+  /// Drops what this client keeps of `request_id` (its reply, its count): for callers of
+  /// Send() that took the reply (WaitReply(), ClientOptions::on_plan) and will not resend.
+  void Forget(const std::string& request_id);
   /// How many replies arrived for `request_id` so far (a retry answered again counts twice).
   /// The client remembers the 4096 request ids that got replies last (oldest forgotten).
   int ReplyCount(const std::string& request_id) const;
