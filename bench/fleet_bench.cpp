@@ -60,6 +60,7 @@ struct Options {
   std::string mode = "mpc";
   int servers = 1, threads = 2, domain = -1, resend_ms = 1000, lease_ms = 2000;
   double kill_after_s = 0;
+  bool shared_readers = true;
   double p99_ms = 10, max_missed_pct = 1;
   std::string server = TLQR_SERVER_EXE, dds_config, log_dir = "/tmp";
   std::vector<std::string> server_args;
@@ -214,9 +215,10 @@ struct Pending {
 struct Stats {
   std::vector<double> latency_ms;
   long plans = 0, revisions = 0, ticks = 0, missed = 0, late_ticks = 0, lost = 0, duplicated = 0,
-       repeats = 0, requests = 0, reports = 0, resends = 0, not_ok = 0, stale = 0;
+       repeats = 0, requests = 0, reports = 0, resends = 0, not_ok = 0, stale = 0, write_errors = 0;
   long triggered = 0, published = 0, failed = 0, skipped = 0;
   double solve_ms = 0;  // sum of the plans' own solve times
+  std::map<std::string, long> not_ok_by;  // status: message
   std::set<int> robots_missed_after_kill;
   Clock::time_point last_missed_after_kill{};
   void Add(const Stats& o) {
@@ -224,8 +226,9 @@ struct Stats {
     plans += o.plans, revisions += o.revisions, ticks += o.ticks, missed += o.missed;
     late_ticks += o.late_ticks, lost += o.lost, duplicated += o.duplicated, repeats += o.repeats;
     requests += o.requests, reports += o.reports, resends += o.resends, not_ok += o.not_ok;
-    stale += o.stale, triggered += o.triggered, published += o.published, failed += o.failed;
+    stale += o.stale, write_errors += o.write_errors, triggered += o.triggered, published += o.published, failed += o.failed;
     skipped += o.skipped, solve_ms += o.solve_ms;
+    for (const auto& [k, v] : o.not_ok_by) not_ok_by[k] += v;
     robots_missed_after_kill.insert(o.robots_missed_after_kill.begin(), o.robots_missed_after_kill.end());
     last_missed_after_kill = std::max(last_missed_after_kill, o.last_missed_after_kill);
   }
@@ -236,6 +239,7 @@ class Robot {
   Robot(const dds::Participant& p, const std::string& id, int index, const Options& o)
       : o_(o), index_(index), rng_(1000 + index) {
     client::ClientOptions co{id};
+    co.shared_readers = o.shared_readers;
     co.on_plan = [this](const Shared& m) {
       const auto now = Clock::now();
       std::lock_guard lock(inbox_mutex_);
@@ -353,8 +357,9 @@ class Robot {
     }
     for (auto& [m, at] : in) {
       const bool count = measuring_;
-      if (!m->plan.ok()) {
-        if (count) ++stats_.not_ok;
+      if (!m->plan.ok() && count) {
+        ++stats_.not_ok;
+        ++stats_.not_ok_by[std::string(ToString(m->plan.status)) + ": " + m->plan.message.substr(0, 60)];
       }
       if (m->plan.revision == 0) {
         auto it = pending_.find(m->request_id);
@@ -427,7 +432,8 @@ class Robot {
   void Resend(Clock::time_point now) {
     if (o_.resend_ms <= 0) return;
     for (auto& [id, p] : pending_) {
-      if (p.replies > 0) continue;
+      // MPC: only the newest request is worth an answer; older ones are not resent.
+      if (p.replies > 0 || (o_.mode == "mpc" && p.sent < newest_request_)) continue;
       if (now - p.sent > milliseconds(o_.resend_ms) * (p.resends + 1)) {
         auto r = requests_.find(id);
         if (r == requests_.end()) continue;
@@ -505,6 +511,7 @@ class Robot {
     p.sent = now;
     p.tick = due_tick;
     pending_[id] = p;
+    newest_request_ = now;
     requests_[id] = r;
     if (requests_.size() > 64) requests_.erase(requests_.begin());  // only recent ones are resent
     if (measuring_) {
@@ -525,7 +532,7 @@ class Robot {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_;
   bool measuring_ = false;
-  Clock::time_point newest_sent_{};
+  Clock::time_point newest_sent_{}, newest_request_{};
   std::mutex inbox_mutex_;
   std::vector<std::pair<Shared, Clock::time_point>> inbox_;
   std::map<std::string, Pending> pending_;
@@ -586,7 +593,12 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
     for (int t = 0; t < 8; ++t) {
       ts.emplace_back([&] {
         for (int i; (i = next++) < n && !g_interrupted;) {
-          if (!robots[i]->Start(Clock::now() + std::chrono::seconds(30))) ++failed;
+          try {
+            if (!robots[i]->Start(Clock::now() + std::chrono::seconds(30))) ++failed;
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "fleet_bench: robot %d, first plan: %s\n", i, e.what());
+            ++failed;
+          }
         }
       });
     }
@@ -616,7 +628,14 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
           const auto at = t0 + tick * period + (period * i) / n;
           std::this_thread::sleep_until(at);
           const auto now = Clock::now();
-          robots[i]->Tick(tick, at, now, tick >= warm_ticks, now >= kill_time, kill_time);
+          try {
+            robots[i]->Tick(tick, at, now, tick >= warm_ticks, now >= kill_time, kill_time);
+          } catch (const std::exception& e) {
+            // A write that timed out (its readers did not acknowledge within max_blocking):
+            // counted, and what it carried counts as lost when no resend recovers it.
+            robots[i]->stats().write_errors++;
+            if (robots[i]->stats().write_errors == 1) std::fprintf(stderr, "fleet_bench: robot %d: %s\n", i, e.what());
+          }
         }
       }
     });
@@ -669,6 +688,7 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   const double p99 = Pct(res.stats.latency_ms, 99);
   const double missed_pct = res.stats.ticks ? 100.0 * res.stats.missed / res.stats.ticks : 0;
   if (res.stats.lost || res.stats.duplicated) res.broke = "lost/duplicated";
+  else if (res.stats.write_errors) res.broke = "writes timed out";
   else if (o.kill_after_s <= 0 && p99 > o.p99_ms) res.broke = "p99";
   else if (o.kill_after_s <= 0 && missed_pct > o.max_missed_pct) res.broke = "missed";
   else if (o.mode == "mpc" && res.plans_per_s < 0.95 * res.offered_per_s) res.broke = "throughput";
@@ -723,12 +743,12 @@ std::string Summary(const Result& r, const Options& o) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "fleet: mode=%s robots=%d servers=%d rate_hz=%g plans_per_s=%.1f p50_ms=%.3f p99_ms=%.3f "
-                "max_ms=%.3f ticks=%ld missed=%ld lost=%ld duplicated=%ld repeats=%ld resends=%ld not_ok=%ld "
+                "max_ms=%.3f ticks=%ld missed=%ld lost=%ld duplicated=%ld repeats=%ld resends=%ld not_ok=%ld write_errors=%ld "
                 "server_cpu_ms_per_plan=%.4f solve_ms_per_plan=%.4f dds_ms_per_plan=%.4f robots_cpu_ms_per_plan=%.4f "
                 "server_rss_kb=%ld robots_rss_kb=%ld cpu_efficiency=%.3f kill_missed_robots=%d kill_recover_ms=%.0f ok=%d",
                 o.mode.c_str(), r.robots, o.servers, o.rate_hz, r.plans_per_s, Pct(s.latency_ms, 50),
                 Pct(s.latency_ms, 99), Pct(s.latency_ms, 100), s.ticks, s.missed, s.lost, s.duplicated, s.repeats,
-                s.resends, s.not_ok, server_ms, solve, 1e3 * dds / plans, robots_ms, rss, r.robots_rss_kb, eff,
+                s.resends, s.not_ok, s.write_errors, server_ms, solve, 1e3 * dds / plans, robots_ms, rss, r.robots_rss_kb, eff,
                 r.kill_missed_robots, r.kill_recover_ms, r.ok ? 1 : 0);
   return buf;
 }
@@ -759,6 +779,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-missed-pct", o.max_missed_pct, "ramp bound: missed control deadlines, % of ticks");
   app.add_option("--server", o.server, "tlqr_server binary");
   app.add_option("--server-arg", o.server_args, "extra tlqr_server flag (repeatable, e.g. --server-arg=--workers=1)");
+  app.add_option("--shared-readers", o.shared_readers,
+                 "the robots' clients share one plan reader per process (ClientOptions::shared_readers)");
   app.add_option("--log-dir", o.log_dir, "where the servers' logs go");
   CLI11_PARSE(app, argc, argv);
   if (o.kill_after_s > 0 && o.servers < 2) {
@@ -786,8 +808,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("fleet_bench: mode %s, %g Hz per robot, control %g Hz, %g s measured per size, %d server(s), "
-              "domain %d, %.0f usable cores, K = 20 car, riccati, eps %g\n\n",
-              o.mode.c_str(), o.rate_hz, o.control_hz, o.seconds, o.servers, domain, UsableCores(), o.eps);
+              "domain %d, %.0f usable cores, K = 20 car, riccati, eps %g, shared readers %s\n\n",
+              o.mode.c_str(), o.rate_hz, o.control_hz, o.seconds, o.servers, domain, UsableCores(), o.eps,
+              o.shared_readers ? "on" : "off");
   std::vector<int> sizes = o.robots > 0 ? std::vector<int>{o.robots} : o.ramp;
   PrintHeader(o);
   Result last;
@@ -802,6 +825,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     PrintRow(last, o);
+    for (const auto& [k, v] : last.stats.not_ok_by) std::fprintf(stderr, "  not ok: %ld x %s\n", v, k.c_str());
     if (!last.ok) break;
     if (o.kill_after_s > 0) {
       std::printf("kill: robots that missed a deadline after the kill %d of %d, recovered %.0f ms after it\n",

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <random>
 #include <thread>
+#include <unordered_map>
 
 #include "tlqr/dds/mapping.hpp"
 #include "tlqr/protocol/reply_fence.hpp"
@@ -47,6 +48,94 @@ bool SameClient(const void* sample, void* id) {
   return std::strcmp(static_cast<const Sample*>(sample)->client_id,
                      static_cast<const std::string*>(id)->c_str()) == 0;
 }
+
+/// ClientOptions::shared_readers: one plan reader, one replan-event reader and one server
+/// directory for all such clients of a participant, each sample handed to the client whose
+/// id it carries. Per-client readers with a content filter make Cyclone deserialize every
+/// sample once per reader of the participant to evaluate the filter: with N clients in a
+/// process each plan costs N deserializations (docs/benchmarks.md "Fleet").
+class SharedReaders {
+ public:
+  struct Sink {
+    std::function<void(dds::PlanMessage)> plan;
+    std::function<void(dds::ReplanEvent)> event;
+  };
+
+  /// The participant's instance, made by its first client with the option.
+  static std::shared_ptr<SharedReaders> For(const dds::Participant& p) {
+    static std::mutex mutex;
+    static std::map<const dds::Participant*, std::weak_ptr<SharedReaders>> all;
+    std::lock_guard lock(mutex);
+    for (auto it = all.begin(); it != all.end();) it = it->second.expired() ? all.erase(it) : std::next(it);
+    if (auto shared = all[&p].lock()) return shared;
+    auto shared = std::make_shared<SharedReaders>(p);
+    all[&p] = shared;
+    return shared;
+  }
+
+  explicit SharedReaders(const dds::Participant& p)
+      : participant(p), plan_topic(p), event_topic(p), directory(MakeDirectory(p)), stop(p) {
+    plans.emplace(p, plan_topic, dds::qos::PlanReader());
+    events.emplace(p, event_topic, dds::qos::ReplanEvent());
+    plans->OnDataAvailable([this] {
+      plans->Take([this](const tlqr_idl_Plan& s, const dds_sample_info_t&) {
+        std::lock_guard lock(mutex);
+        auto it = s.client_id ? sinks.find(s.client_id) : sinks.end();
+        if (it == sinks.end()) return;  // a client of another process, or one gone
+        try {
+          it->second.plan(dds::ToPlanMessage(s));
+        } catch (const std::exception&) {
+          // A malformed plan is not ours to answer; the request will time out and retry.
+        }
+      });
+    });
+    events->OnDataAvailable([this] {
+      events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) {
+        std::lock_guard lock(mutex);
+        auto it = s.client_id ? sinks.find(s.client_id) : sinks.end();
+        if (it != sinks.end()) it->second.event(dds::ToReplanEvent(s));
+      });
+    });
+    if (directory) {
+      thread = std::thread([this] {
+        dds::WaitSet waitset(participant);
+        waitset.Attach(directory->read_condition(), kStatus);
+        waitset.Attach(stop.get(), kStop);
+        while (!stop.triggered()) {
+          waitset.WaitForever();
+          directory->Poll();
+        }
+      });
+    }
+  }
+  ~SharedReaders() {
+    stop.Trigger();
+    if (thread.joinable()) thread.join();
+    plans.reset();
+    events.reset();
+  }
+
+  void Add(const std::string& id, Sink sink) {
+    std::lock_guard lock(mutex);
+    sinks[id] = std::move(sink);
+  }
+  /// After this no sample reaches the client (a delivery in progress has ended).
+  void Remove(const std::string& id) {
+    std::lock_guard lock(mutex);
+    sinks.erase(id);
+  }
+
+  const dds::Participant& participant;
+  dds::Topic<tlqr_idl_Plan> plan_topic;
+  dds::Topic<tlqr_idl_ReplanEvent> event_topic;
+  std::optional<dds::Reader<tlqr_idl_Plan>> plans;
+  std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
+  std::unique_ptr<dds::ServerDirectory> directory;  // null: not permitted (see Impl)
+  dds::GuardCondition stop;
+  std::thread thread;
+  std::mutex mutex;
+  std::unordered_map<std::string, Sink> sinks;
+};
 }  // namespace
 
 namespace {
@@ -105,7 +194,9 @@ struct Client::Impl {
   std::optional<dds::Reader<tlqr_idl_ReplanEvent>> events;
   // Null when this participant may not read tlqr/server_status (DDS Security permissions):
   // requests then go untargeted and the owner by the servers' own view answers.
-  std::unique_ptr<dds::ServerDirectory> directory;
+  std::unique_ptr<dds::ServerDirectory> own_directory;
+  std::shared_ptr<SharedReaders> shared;  // ClientOptions::shared_readers
+  dds::ServerDirectory* directory = nullptr;  // own_directory's or shared's
   dds::GuardCondition stop;
 
   mutable std::mutex mutex;
@@ -132,7 +223,16 @@ struct Client::Impl {
       : id(o.client_id.empty() ? NewId() : o.client_id), options(std::move(o)), participant(p),
         request_topic(p), plan_topic(p), report_topic(p), event_topic(p),
         requests(p, request_topic, dds::qos::RequestWriter()),
-        reports(p, report_topic, dds::qos::Tracking()), directory(MakeDirectory(p)), stop(p) {
+        reports(p, report_topic, dds::qos::Tracking()), stop(p) {
+    if (options.shared_readers) {
+      shared = SharedReaders::For(p);
+      directory = shared->directory.get();
+      shared->Add(id, {[this](dds::PlanMessage m) { OnPlan(std::move(m)); },
+                       [this](dds::ReplanEvent e) { OnEvent(std::move(e)); }});
+      return;
+    }
+    own_directory = MakeDirectory(p);
+    directory = own_directory.get();
     // Filters on this client's own topic objects: other clients' plans never reach us.
     plan_topic.SetFilter(&SameClient<tlqr_idl_Plan>, &id);
     event_topic.SetFilter(&SameClient<tlqr_idl_ReplanEvent>, &id);
@@ -146,6 +246,7 @@ struct Client::Impl {
   }
 
   ~Impl() {
+    if (shared) shared->Remove(id);  // no delivery to this client from here on
     stop.Trigger();
     if (thread.joinable()) thread.join();
     // The readers go first: their callbacks use the members below them.
@@ -164,14 +265,20 @@ struct Client::Impl {
   }
 
   void TakeEvents() {
-    events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) {
-      {
-        std::lock_guard lock(mutex);
-        new_events.push_back(dds::ToReplanEvent(s));
-        if (new_events.size() > kMaxReplies) new_events.erase(new_events.begin());
-      }
-      changed.notify_all();
-    });
+    events->Take([this](const tlqr_idl_ReplanEvent& s, const dds_sample_info_t&) { OnEvent(dds::ToReplanEvent(s)); });
+  }
+
+  void OnEvent(dds::ReplanEvent e) {
+    {
+      std::lock_guard lock(mutex);
+      new_events.push_back(std::move(e));
+      if (new_events.size() > kMaxReplies) new_events.erase(new_events.begin());
+    }
+    changed.notify_all();
+  }
+
+  bool WaitForPlanWriters(std::chrono::milliseconds timeout) const {
+    return shared ? shared->plans->WaitForWriters(1, timeout) : plans->WaitForWriters(1, timeout);
   }
 
   /// The server directory follows the servers' statuses on a thread of its own.
@@ -342,8 +449,8 @@ bool Client::WaitForServer(std::chrono::milliseconds timeout) {
   if (impl_->server_seen) return true;
   const auto deadline = Clock::now() + timeout;
   const bool ok = impl_->requests.WaitForReaders(1, timeout) &&
-                  impl_->plans->WaitForWriters(
-                      1, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+                  impl_->WaitForPlanWriters(
+                      std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
   // Scale-out: the servers' statuses (transient-local) come with discovery; wait briefly
   // for one so the first request is addressed to its owner (else it goes untargeted).
   while (ok && impl_->directory && impl_->directory->membership().Live(Clock::now()).empty() &&

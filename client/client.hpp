@@ -43,6 +43,15 @@ struct ClientOptions {
   /// polling thread competes with the solvers (longer tails): for clients with a core to
   /// spare and fast plans.
   std::chrono::microseconds busy_wait{0};
+  /// Many clients in one process (a fleet of robots): all clients of a participant with
+  /// this option share one plan reader, one replan-event reader and one server directory,
+  /// and each plan is handed to the client whose id it carries. Without it every client
+  /// has its own filtered readers, and each plan reaching the process is deserialized once
+  /// per client to be filtered (the cost per plan grows with the fleet; measured in
+  /// docs/benchmarks.md "Fleet"). With it a client does not get the plans published for
+  /// its id before it was created (no late-joiner replay), and client ids must differ
+  /// within the participant.
+  bool shared_readers = false;
 };
 
 /// How the message of a request that found no server begins.
