@@ -43,3 +43,4 @@ target_include_directories(fleet_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integ
 target_link_libraries(fleet_bench PRIVATE tlqr_client_lib tlqr_sim tlqr_problem CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(fleet_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(fleet_bench tlqr_server)
+

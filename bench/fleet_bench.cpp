@@ -268,7 +268,9 @@ class Robot {
       inbox_.clear();
     }
     if (!reply->plan.ok()) return false;
-    Follow(reply, 0);
+    // Robots are spread along their plans (a fleet's episodes do not start in step).
+    Follow(reply, index_ % std::max(1, reply->plan.horizon));
+    step_ = episode_step_ = local_;
     sigma_ = NoiseSigma(reply->plan.nominal, o_.eps);
     return true;
   }
@@ -299,13 +301,27 @@ class Robot {
     (void)kill_time;
     Resend(now);
     Step(tick, now);
+    TakeEvents();
+  }
+
+  /// The monitor's events: a replan triggered while measuring must end published or failed.
+  void TakeEvents() {
     for (auto& e : client_->TakeEvents()) {
-      if (!measuring) continue;
+      const std::string key = e.plan_id + "@" + std::to_string(e.to_revision);
       switch (e.kind) {
-        case dds::ReplanEventKind::kTriggered: ++stats_.triggered; break;
-        case dds::ReplanEventKind::kPublished: ++stats_.published; break;
-        case dds::ReplanEventKind::kFailed: ++stats_.failed; break;
-        case dds::ReplanEventKind::kSkipped: ++stats_.skipped; break;
+        case dds::ReplanEventKind::kTriggered:
+          if (measuring_) {
+            ++stats_.triggered;
+            open_replans_.insert(key);
+          }
+          break;
+        case dds::ReplanEventKind::kPublished:
+        case dds::ReplanEventKind::kFailed:
+          if (open_replans_.erase(key)) ++(e.kind == dds::ReplanEventKind::kPublished ? stats_.published : stats_.failed);
+          break;
+        case dds::ReplanEventKind::kSkipped:
+          stats_.skipped += measuring_;
+          break;
       }
     }
   }
@@ -313,14 +329,17 @@ class Robot {
   /// After the run: what never came is lost.
   void Finish(Clock::time_point now) {
     TakeInbox(tick_now_ + 1, now);
+    TakeEvents();
     for (auto& [id, p] : pending_) {
       if (p.replies == 0 && counted_.count(id)) ++stats_.lost;
     }
     // Report mode: a triggered replan the monitor neither published nor failed.
-    if (o_.mode == "report") stats_.lost += std::max(0L, stats_.triggered - stats_.published - stats_.failed);
+    if (o_.mode == "report") stats_.lost += static_cast<long>(open_replans_.size());
   }
 
   bool Idle() {
+    if (!open_replans_.empty()) TakeEvents();
+    if (!open_replans_.empty()) return false;
     std::lock_guard lock(inbox_mutex_);
     for (auto& [id, p] : pending_) {
       if (p.replies == 0 && counted_.count(id)) return false;
@@ -378,7 +397,7 @@ class Robot {
           continue;
         }
         p.plan_id = m->plan.plan_id;
-        if (counted_.count(m->request_id)) {
+        if (counted_.count(m->request_id) && m->plan.ok()) {  // a busy reply is no plan
           ++stats_.plans;
           stats_.latency_ms.push_back(Ms(at - p.sent));
           stats_.solve_ms += m->plan.details.solve_time_ms;
@@ -538,7 +557,7 @@ class Robot {
   std::map<std::string, Pending> pending_;
   std::map<std::string, Request> requests_;
   std::set<std::string> counted_;  // sent while measuring
-  std::set<std::string> seen_revisions_;
+  std::set<std::string> seen_revisions_, open_replans_;
   std::vector<std::pair<Clock::time_point, bool>> report_times_;  // per step: sent, while measuring
   bool late_revision_ = false, episode_requested_ = false;
   Stats stats_;
@@ -689,6 +708,7 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   const double missed_pct = res.stats.ticks ? 100.0 * res.stats.missed / res.stats.ticks : 0;
   if (res.stats.lost || res.stats.duplicated) res.broke = "lost/duplicated";
   else if (res.stats.write_errors) res.broke = "writes timed out";
+  else if (res.stats.not_ok * 100 > res.stats.requests) res.broke = "replies not ok (busy)";
   else if (o.kill_after_s <= 0 && p99 > o.p99_ms) res.broke = "p99";
   else if (o.kill_after_s <= 0 && missed_pct > o.max_missed_pct) res.broke = "missed";
   else if (o.mode == "mpc" && res.plans_per_s < 0.95 * res.offered_per_s) res.broke = "throughput";

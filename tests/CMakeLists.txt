@@ -91,3 +91,14 @@ target_compile_definitions(examples_test PRIVATE
   TLQR_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples" TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
 add_dependencies(examples_test tlqr_client)
 gtest_discover_tests(examples_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS examples)
+
+# Smoke tests of bench/fleet_bench (ctest -L bench): 20 robots for 3 s in each mode, so that
+# the benchmark cannot rot.
+if(TARGET fleet_bench)
+  foreach(mode mpc report)
+    add_test(NAME bench.fleet_smoke_${mode}
+             COMMAND ${CMAKE_COMMAND} -DFLEET_BENCH=$<TARGET_FILE:fleet_bench> -DMODE=${mode} -DROBOTS=20
+                     -DSECONDS=3 -P ${PROJECT_SOURCE_DIR}/bench/fleet_smoke.cmake)
+    set_tests_properties(bench.fleet_smoke_${mode} PROPERTIES LABELS "bench;dds" TIMEOUT 300)
+  endforeach()
+endif()
