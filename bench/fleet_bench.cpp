@@ -51,6 +51,7 @@ using std::chrono::milliseconds;
 using Shared = std::shared_ptr<const dds::PlanMessage>;
 
 std::atomic<bool> g_interrupted{false};
+std::string g_victim;  // --kill-after-s: the id of the server killed
 extern "C" void OnSignal(int) { g_interrupted = true; }
 
 struct Options {
@@ -216,6 +217,8 @@ struct Stats {
   std::vector<double> latency_ms;
   long plans = 0, revisions = 0, ticks = 0, missed = 0, late_ticks = 0, lost = 0, duplicated = 0,
        repeats = 0, requests = 0, reports = 0, resends = 0, not_ok = 0, stale = 0, write_errors = 0;
+  long abandoned = 0, victim_robots = 0, unrecovered = 0;
+  double recover_ms = 0;  // the slowest victim robot: kill -> first plan from a survivor
   long triggered = 0, published = 0, failed = 0, skipped = 0;
   double solve_ms = 0;  // sum of the plans' own solve times
   std::map<std::string, long> not_ok_by;  // status: message
@@ -226,7 +229,9 @@ struct Stats {
     plans += o.plans, revisions += o.revisions, ticks += o.ticks, missed += o.missed;
     late_ticks += o.late_ticks, lost += o.lost, duplicated += o.duplicated, repeats += o.repeats;
     requests += o.requests, reports += o.reports, resends += o.resends, not_ok += o.not_ok;
-    stale += o.stale, write_errors += o.write_errors, triggered += o.triggered, published += o.published, failed += o.failed;
+    stale += o.stale, write_errors += o.write_errors, abandoned += o.abandoned;
+    victim_robots += o.victim_robots, unrecovered += o.unrecovered, recover_ms = std::max(recover_ms, o.recover_ms);
+    triggered += o.triggered, published += o.published, failed += o.failed;
     skipped += o.skipped, solve_ms += o.solve_ms;
     for (const auto& [k, v] : o.not_ok_by) not_ok_by[k] += v;
     robots_missed_after_kill.insert(o.robots_missed_after_kill.begin(), o.robots_missed_after_kill.end());
@@ -298,7 +303,11 @@ class Robot {
         stats_.last_missed_after_kill = std::max(stats_.last_missed_after_kill, now);
       }
     }
-    (void)kill_time;
+    if (after_kill && !after_kill_) {  // the robots of the killed server: until they recover
+      after_kill_ = true;
+      victim_robot_ = last_server_ == g_victim;
+      kill_time_ = kill_time;
+    }
     Resend(now);
     Step(tick, now);
     TakeEvents();
@@ -331,8 +340,14 @@ class Robot {
     TakeInbox(tick_now_ + 1, now);
     TakeEvents();
     for (auto& [id, p] : pending_) {
-      if (p.replies == 0 && counted_.count(id)) ++stats_.lost;
+      if (p.replies > 0 || !counted_.count(id)) continue;
+      // MPC, a server killed: a request to it that a newer, answered one superseded was
+      // given up, not lost (only the newest is resent).
+      if (o_.mode == "mpc" && o_.kill_after_s > 0 && p.sent < answered_up_to_) ++stats_.abandoned;
+      else ++stats_.lost;
     }
+    stats_.victim_robots += victim_robot_;
+    stats_.unrecovered += victim_robot_ && !recovered_;
     // Report mode: a triggered replan the monitor neither published nor failed.
     if (o_.mode == "report") stats_.lost += static_cast<long>(open_replans_.size());
   }
@@ -397,6 +412,14 @@ class Robot {
           continue;
         }
         p.plan_id = m->plan.plan_id;
+        if (m->plan.ok()) {
+          last_server_ = m->server_id;
+          if (victim_robot_ && !recovered_ && m->server_id != g_victim) {
+            recovered_ = true;
+            stats_.recover_ms = std::max(stats_.recover_ms, Ms(at - kill_time_));
+          }
+        }
+        answered_up_to_ = std::max(answered_up_to_, p.sent);
         if (counted_.count(m->request_id) && m->plan.ok()) {  // a busy reply is no plan
           ++stats_.plans;
           stats_.latency_ms.push_back(Ms(at - p.sent));
@@ -560,6 +583,9 @@ class Robot {
   std::set<std::string> seen_revisions_, open_replans_;
   std::vector<std::pair<Clock::time_point, bool>> report_times_;  // per step: sent, while measuring
   bool late_revision_ = false, episode_requested_ = false;
+  bool after_kill_ = false, victim_robot_ = false, recovered_ = false;
+  std::string last_server_;
+  Clock::time_point kill_time_{}, answered_up_to_{};
   Stats stats_;
 };
 
@@ -666,6 +692,7 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   measuring = true;
   std::vector<ServerCpu> cpu1 = cpu0;
   bool sampled = false;
+  g_victim = servers.ids[0];
   if (o.kill_after_s > 0 && servers.procs.size() > 1) {
     std::this_thread::sleep_until(kill_time);
     // The victim's CPU up to the kill; then SIGKILL (and reaped).
@@ -701,8 +728,7 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   res.offered_per_s = static_cast<double>(o.mode == "mpc" ? res.stats.requests : res.stats.triggered) / res.wall_s;
   if (o.kill_after_s > 0) {
     res.kill_missed_robots = static_cast<int>(res.stats.robots_missed_after_kill.size());
-    res.kill_recover_ms = res.stats.last_missed_after_kill == Clock::time_point{}
-                              ? 0 : Ms(res.stats.last_missed_after_kill - kill_time);
+    res.kill_recover_ms = res.stats.unrecovered ? -1 : res.stats.recover_ms;
   }
   const double p99 = Pct(res.stats.latency_ms, 99);
   const double missed_pct = res.stats.ticks ? 100.0 * res.stats.missed / res.stats.ticks : 0;
@@ -848,8 +874,11 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : last.stats.not_ok_by) std::fprintf(stderr, "  not ok: %ld x %s\n", v, k.c_str());
     if (!last.ok) break;
     if (o.kill_after_s > 0) {
-      std::printf("kill: robots that missed a deadline after the kill %d of %d, recovered %.0f ms after it\n",
-                  last.kill_missed_robots, last.robots, last.kill_recover_ms);
+      std::printf("kill: %ld robots were the killed server's; %d of %d robots missed a deadline after the kill; "
+                  "the last of the killed server's robots got a plan from a survivor %.0f ms after it "
+                  "(%ld never did); %ld superseded requests to it given up\n",
+                  last.stats.victim_robots, last.kill_missed_robots, last.robots, last.kill_recover_ms,
+                  last.stats.unrecovered, last.stats.abandoned);
     }
     if (!last.broke.empty()) {
       std::printf("\nbound broken at %d robots: %s\n", last.robots, last.broke.c_str());
