@@ -46,6 +46,11 @@ class Service : public ::testing::Test {
     return *clients_.back();
   }
 
+  client::Client& NewClient(client::ClientOptions options) {
+    clients_.push_back(std::make_unique<client::Client>(*participant_, std::move(options)));
+    return *clients_.back();
+  }
+
   static Request Small(double gx, double gy, int horizon = 10) {
     return testing::SmallUnicycleRequest(gx, gy, horizon);
   }

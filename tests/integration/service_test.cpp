@@ -1,5 +1,6 @@
 // Multi-process tests of tlqr_server + tlqr_client over DDS. Each test has its own DDS domain
 // (chosen by the harness: dds_domain.hpp) and its own server, stopped when the test ends.
+#include <atomic>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -90,6 +91,59 @@ TEST_F(Service, TwentyClientsTimesTenRequestsEachAnsweredOnceWithItsOwnPlan) {
     }
   }
   EXPECT_EQ(plan_ids.size(), static_cast<size_t>(kClients * kRequests));
+}
+
+TEST_F(Service, SharedReadersHandEachClientOnlyItsOwnPlansAndEvents) {
+  StartServer({"--workers", "2", "--queue-capacity", "256"});
+  // Eight clients sharing the participant's readers, beside one with readers of its own.
+  constexpr int kShared = 8, kRequests = 3;
+  std::vector<client::Client*> shared;
+  // Shared, not on the stack: the clients outlive this body (the fixture drops them).
+  auto seen = std::make_shared<std::vector<std::atomic<int>>>(kShared);
+  auto foreign = std::make_shared<std::atomic<int>>(0);
+  for (int c = 0; c < kShared; ++c) {
+    client::ClientOptions o{"shared-" + std::to_string(c)};
+    o.shared_readers = true;
+    o.on_plan = [seen, foreign, c](const std::shared_ptr<const dds::PlanMessage>& m) {
+      if (m->client_id != "shared-" + std::to_string(c)) ++*foreign;
+      ++(*seen)[c];
+    };
+    shared.push_back(&NewClient(o));
+  }
+  client::Client& own = NewClient("own-readers");
+  ASSERT_TRUE(shared[0]->WaitForServer(20s));
+  std::vector<std::vector<std::string>> ids(kShared);
+  for (int c = 0; c < kShared; ++c) {
+    for (int k = 0; k < kRequests; ++k) ids[c].push_back(shared[c]->Send(Small(1.0 + 0.05 * c, 0.05 * k)));
+  }
+  const std::string own_id = own.Send(Small(0.5, 0.5));
+  const auto deadline = Clock::now() + 120s;
+  for (int c = 0; c < kShared; ++c) {
+    for (int k = 0; k < kRequests; ++k) {
+      const auto reply = shared[c]->WaitReply(ids[c][k], deadline);
+      ASSERT_TRUE(reply) << "shared client " << c << " request " << k << " unanswered";
+      EXPECT_EQ(reply->client_id, shared[c]->id());
+      EXPECT_EQ(reply->request.goal, (Numbers{1.0 + 0.05 * c, 0.05 * k, 0})) << "someone else's plan";
+    }
+  }
+  const auto own_reply = own.WaitReply(own_id, deadline);
+  ASSERT_TRUE(own_reply);
+  EXPECT_EQ(own_reply->request.goal, (Numbers{0.5, 0.5, 0}));
+  // A replan of shared client 0: its revision and events reach it, and no other client.
+  const auto first = *shared[0]->LatestPlan();  // the plan the monitor follows for it
+  Eigen::VectorXd x = first.plan.nominal.states.col(2);
+  x(0) += 0.5;
+  shared[0]->Report({"", first.plan.plan_id, first.plan.revision, 2, x, 0.5});
+  const auto revision = shared[0]->WaitRevision(first.plan.plan_id, 0, Clock::now() + 30s);
+  ASSERT_TRUE(revision) << "no replan reached the shared client";
+  EXPECT_EQ(revision->plan.start_step, 2);
+  std::this_thread::sleep_for(300ms);  // a misdelivered or duplicate plan would be here by now
+  EXPECT_FALSE(shared[0]->TakeEvents().empty()) << "the monitor's events did not reach it";
+  for (int c = 1; c < kShared; ++c) EXPECT_TRUE(shared[c]->TakeEvents().empty()) << c;
+  EXPECT_TRUE(own.TakeEvents().empty());
+  EXPECT_EQ(foreign->load(), 0);
+  EXPECT_EQ((*seen)[0].load(), kRequests + 1) << "its replies and the revision, once each";
+  for (int c = 1; c < kShared; ++c) EXPECT_EQ((*seen)[c].load(), kRequests) << c;
 }
 
 TEST_F(Service, DisturbanceTriggersReplanFromTheReportedStateAndStep) {

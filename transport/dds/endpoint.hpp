@@ -7,7 +7,9 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <unordered_map>
 
 #include "tlqr/dds/error.hpp"
 #include "tlqr/dds/participant.hpp"
@@ -142,7 +144,13 @@ class Reader {
   /// The DDS participant (GUID as 32 hex digits) of the matched writer that wrote a sample
   /// (`info.publication_handle`); empty when that writer is no longer known. With DDS
   /// Security the GUID is bound to the participant's authenticated identity.
+  /// Remembered per handle (handles are never reused in a process): looking it up in
+  /// Cyclone copies the writer's whole discovery data, a cost per request and per tracking
+  /// report that grew with the fleet (docs/benchmarks.md "Fleet"). Thread-safe.
   std::string WriterParticipant(dds_instance_handle_t publication_handle) const {
+    std::lock_guard lock(participants_->mutex);
+    auto& known = participants_->by_handle;
+    if (auto it = known.find(publication_handle); it != known.end()) return it->second;
     dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_.get(), publication_handle);
     if (e == nullptr) return {};
     std::string hex(32, '0');
@@ -152,6 +160,8 @@ class Reader {
       hex[2 * i + 1] = kDigits[e->participant_key.v[i] & 15];
     }
     dds_builtintopic_free_endpoint(e);
+    if (known.size() >= kMaxKnownWriters) known.clear();  // bounded: writers come and go
+    known.emplace(publication_handle, hex);
     return hex;
   }
 
@@ -212,6 +222,12 @@ class Reader {
   }
   Entity reader_;
   Entity read_condition_;
+  static constexpr std::size_t kMaxKnownWriters = 65536;
+  struct KnownWriters {
+    std::mutex mutex;
+    std::unordered_map<dds_instance_handle_t, std::string> by_handle;
+  };
+  std::unique_ptr<KnownWriters> participants_ = std::make_unique<KnownWriters>();  // WriterParticipant()
   DataListener listener_;  // last: removed before the reader is deleted
 };
 
