@@ -211,17 +211,19 @@ struct Pending {
   int resends = 0;
   std::string plan_id;  ///< set when answered
   int replies = 0;
+  bool ok = false;      ///< the answer taken was an ok plan
 };
 
 struct Stats {
   std::vector<double> latency_ms;
   long plans = 0, revisions = 0, ticks = 0, missed = 0, late_ticks = 0, lost = 0, duplicated = 0,
        repeats = 0, requests = 0, reports = 0, resends = 0, not_ok = 0, stale = 0, write_errors = 0;
-  long abandoned = 0, victim_robots = 0, unrecovered = 0;
+  long abandoned = 0, victim_robots = 0, unrecovered = 0, unasked = 0, second_plans = 0;
   double recover_ms = 0;  // the slowest victim robot: kill -> first plan from a survivor
   long triggered = 0, published = 0, failed = 0, skipped = 0;
   double solve_ms = 0;  // sum of the plans' own solve times
   std::map<std::string, long> not_ok_by;  // status: message
+  std::map<std::string, long> per_server;  // ok plans by the server that answered
   std::set<int> robots_missed_after_kill;
   Clock::time_point last_missed_after_kill{};
   void Add(const Stats& o) {
@@ -230,10 +232,12 @@ struct Stats {
     late_ticks += o.late_ticks, lost += o.lost, duplicated += o.duplicated, repeats += o.repeats;
     requests += o.requests, reports += o.reports, resends += o.resends, not_ok += o.not_ok;
     stale += o.stale, write_errors += o.write_errors, abandoned += o.abandoned;
+    unasked += o.unasked, second_plans += o.second_plans;
     victim_robots += o.victim_robots, unrecovered += o.unrecovered, recover_ms = std::max(recover_ms, o.recover_ms);
     triggered += o.triggered, published += o.published, failed += o.failed;
     skipped += o.skipped, solve_ms += o.solve_ms;
     for (const auto& [k, v] : o.not_ok_by) not_ok_by[k] += v;
+    for (const auto& [k, v] : o.per_server) per_server[k] += v;
     robots_missed_after_kill.insert(o.robots_missed_after_kill.begin(), o.robots_missed_after_kill.end());
     last_missed_after_kill = std::max(last_missed_after_kill, o.last_missed_after_kill);
   }
@@ -395,33 +399,45 @@ class Robot {
         ++stats_.not_ok;
         ++stats_.not_ok_by[std::string(ToString(m->plan.status)) + ": " + m->plan.message.substr(0, 60)];
       }
+      // A copy of a plan this robot has (the answer to a resend, a server's takeover
+      // republishing the plans of the server it replaces) is a repeat, not a duplicate.
+      const std::string key = m->plan.plan_id + "@" + std::to_string(m->plan.revision);
+      if (m->plan.ok() && !seen_revisions_.insert(key).second) {
+        if (count) ++stats_.repeats;
+        continue;
+      }
+      if (m->plan.ok() && victim_robot_ && !recovered_ && m->server_id != g_victim) {
+        recovered_ = true;  // the killed server's robot has a plan from a survivor
+        stats_.recover_ms = std::max(stats_.recover_ms, Ms(at - kill_time_));
+      }
       if (m->plan.revision == 0) {
         auto it = pending_.find(m->request_id);
         if (it == pending_.end()) {
-          if (count) ++stats_.duplicated;  // a reply to nothing pending (or forgotten)
+          if (count) ++stats_.duplicated, ++stats_.unasked;  // a new plan answering nothing pending
           continue;
         }
         Pending& p = it->second;
         ++p.replies;
+        // After a busy (or other transient) answer, a resend's plan is the answer, not a
+        // second one: busy is not cached by the server.
+        if (p.replies > 1 && !p.ok && m->plan.ok()) p.replies = 1;
         if (p.replies > 1) {
           // Copies of the same plan after a resend are repeats; a second plan is a duplicate.
           if (counted_.count(m->request_id)) {
             if (p.resends > 0 && p.plan_id == m->plan.plan_id) ++stats_.repeats;
-            else ++stats_.duplicated;
+            else ++stats_.duplicated, ++stats_.second_plans;
           }
           continue;
         }
         p.plan_id = m->plan.plan_id;
-        if (m->plan.ok()) {
-          last_server_ = m->server_id;
-          if (victim_robot_ && !recovered_ && m->server_id != g_victim) {
-            recovered_ = true;
-            stats_.recover_ms = std::max(stats_.recover_ms, Ms(at - kill_time_));
-          }
-        }
+        p.ok = m->plan.ok();
+        // Report mode: a busy answer to a new plan's request: the robot asks again.
+        if (!m->plan.ok() && o_.mode == "report") episode_requested_ = false;
+        if (m->plan.ok()) last_server_ = m->server_id;
         answered_up_to_ = std::max(answered_up_to_, p.sent);
         if (counted_.count(m->request_id) && m->plan.ok()) {  // a busy reply is no plan
           ++stats_.plans;
+          ++stats_.per_server[m->server_id];
           stats_.latency_ms.push_back(Ms(at - p.sent));
           stats_.solve_ms += m->plan.details.solve_time_ms;
         }
@@ -439,16 +455,13 @@ class Robot {
         }
       } else {
         // A monitor's revision of the plan followed: from its start step on.
-        const std::string key = m->plan.plan_id + "@" + std::to_string(m->plan.revision);
-        if (!seen_revisions_.insert(key).second) {
-          if (count) ++stats_.duplicated;
-          continue;
-        }
+        last_server_ = m->server_id;
         const bool ours = cur_ && m->plan.plan_id == cur_->msg->plan.plan_id;
         const int s = m->plan.start_step;
         if (ours && s >= 0 && s < static_cast<int>(report_times_.size()) && report_times_[s].second) {
           // Latency from the report of the revision's start step; late when that step ran.
           ++stats_.revisions;
+          ++stats_.per_server[m->server_id];
           stats_.latency_ms.push_back(Ms(at - report_times_[s].first));
           stats_.solve_ms += m->plan.details.solve_time_ms;
           if (step_ > s) late_revision_ = true;
@@ -602,6 +615,7 @@ struct Result {
   int kill_missed_robots = 0;
   bool ok = true;
   std::string broke;  // which bound broke, empty if none
+  std::vector<std::string> died;  // servers that ended by themselves
 };
 
 double UsableCores() {
@@ -702,7 +716,14 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   }
   std::this_thread::sleep_until(measure_end);
   for (size_t s = 0; s < servers.procs.size(); ++s) {
-    if (servers.procs[s]) cpu1[s] = SampleServer(servers.procs[s]->pid());
+    if (!servers.procs[s]) continue;
+    if (const auto status = servers.procs[s]->Wait(milliseconds(0))) {  // not killed by us
+      res.died.push_back(servers.ids[s] + " (exit status " + std::to_string(*status) + ", see " + o.log_dir +
+                         "/fleet_bench_" + servers.ids[s] + ".log)");
+      cpu1[s] = cpu0[s];
+      continue;
+    }
+    cpu1[s] = SampleServer(servers.procs[s]->pid());
   }
   const double self1 = SelfCpu();
   sampled = true;
@@ -738,7 +759,8 @@ Result RunFleet(const Options& o, int domain, int n, int run) {
   else if (o.kill_after_s <= 0 && p99 > o.p99_ms) res.broke = "p99";
   else if (o.kill_after_s <= 0 && missed_pct > o.max_missed_pct) res.broke = "missed";
   else if (o.mode == "mpc" && res.plans_per_s < 0.95 * res.offered_per_s) res.broke = "throughput";
-  res.ok = res.stats.lost == 0 && res.stats.duplicated == 0;
+  if (!res.died.empty()) res.broke = "a server died";
+  res.ok = res.stats.lost == 0 && res.stats.duplicated == 0 && res.died.empty();
   robots.clear();  // the clients go before the servers are stopped
   servers.Stop();
   return res;
@@ -789,11 +811,12 @@ std::string Summary(const Result& r, const Options& o) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "fleet: mode=%s robots=%d servers=%d rate_hz=%g plans_per_s=%.1f p50_ms=%.3f p99_ms=%.3f "
-                "max_ms=%.3f ticks=%ld missed=%ld lost=%ld duplicated=%ld repeats=%ld resends=%ld not_ok=%ld write_errors=%ld "
+                "max_ms=%.3f ticks=%ld missed=%ld lost=%ld duplicated=%ld duplicated_unasked=%ld duplicated_second=%ld repeats=%ld resends=%ld not_ok=%ld write_errors=%ld "
                 "server_cpu_ms_per_plan=%.4f solve_ms_per_plan=%.4f dds_ms_per_plan=%.4f robots_cpu_ms_per_plan=%.4f "
                 "server_rss_kb=%ld robots_rss_kb=%ld cpu_efficiency=%.3f kill_missed_robots=%d kill_recover_ms=%.0f ok=%d",
                 o.mode.c_str(), r.robots, o.servers, o.rate_hz, r.plans_per_s, Pct(s.latency_ms, 50),
-                Pct(s.latency_ms, 99), Pct(s.latency_ms, 100), s.ticks, s.missed, s.lost, s.duplicated, s.repeats,
+                Pct(s.latency_ms, 99), Pct(s.latency_ms, 100), s.ticks, s.missed, s.lost, s.duplicated, s.unasked,
+                s.second_plans, s.repeats,
                 s.resends, s.not_ok, s.write_errors, server_ms, solve, 1e3 * dds / plans, robots_ms, rss, r.robots_rss_kb, eff,
                 r.kill_missed_robots, r.kill_recover_ms, r.ok ? 1 : 0);
   return buf;
@@ -871,7 +894,13 @@ int main(int argc, char** argv) {
       return 2;
     }
     PrintRow(last, o);
+    for (const auto& d : last.died) std::fprintf(stderr, "fleet_bench: server %s ended during the run\n", d.c_str());
     for (const auto& [k, v] : last.stats.not_ok_by) std::fprintf(stderr, "  not ok: %ld x %s\n", v, k.c_str());
+    if (o.servers > 1) {
+      std::printf("  plans per server:");
+      for (const auto& [k, v] : last.stats.per_server) std::printf(" %s %ld", k.c_str(), v);
+      std::printf("\n");
+    }
     if (!last.ok) break;
     if (o.kill_after_s > 0) {
       std::printf("kill: %ld robots were the killed server's; %d of %d robots missed a deadline after the kill; "

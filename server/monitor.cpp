@@ -225,8 +225,34 @@ struct ReplanMonitor::Impl {
     }
   }
 
+  /// Like the server's replies (server.cpp): a reliable keep-all writer whose readers lag
+  /// (a peer server killed: its readers hold back acknowledgements until its DDS lease ends)
+  /// times out after max_blocking; written again for up to 60 s. An exception here would
+  /// leave the solver thread that runs Finish and end the process (seen with fleet_bench
+  /// --kill-after-s). False when it could not be written.
+  bool WriteAgainWhileFull(const dds::PlanMessage& m) {
+    const auto give_up = Clock::now() + std::chrono::seconds(60);
+    for (int attempt = 1;; ++attempt) {
+      try {
+        plan_writer.Write(dds::PlanSample(m).get());
+        return true;
+      } catch (const dds::Error& e) {
+        if (e.code() != DDS_RETCODE_TIMEOUT || Clock::now() >= give_up) {
+          spdlog::error("monitor: revision {} of {} not written: {}", m.plan.revision, m.client_id, e.what());
+          return false;
+        }
+        spdlog::warn("monitor: revision {} of {}: the plan writer is full; writing again (attempt {})",
+                     m.plan.revision, m.client_id, attempt + 1);
+      } catch (const std::exception& e) {
+        spdlog::error("monitor: revision {} of {} not written: {}", m.plan.revision, m.client_id, e.what());
+        return false;
+      }
+    }
+  }
+
   void Finish(dds::ReplanEvent event, Request request, Plan plan) {
     std::shared_ptr<dds::PlanMessage> next;
+    Shared previous;
     {
       std::lock_guard lock(mutex);
       auto it = tracks.find(event.client_id);
@@ -257,6 +283,7 @@ struct ReplanMonitor::Impl {
         plan.trigger_error = event.trigger_error;
         request.warm_start.reset();
         const dds::PlanMessage& c = *t.current;
+        previous = t.current;
         next = std::make_shared<dds::PlanMessage>(dds::PlanMessage{
             c.client_id, c.request_id, std::move(plan), c.replan_threshold, server_id, solves(),
             std::move(request), c.requester, c.target_epoch, server_id});
@@ -266,8 +293,17 @@ struct ReplanMonitor::Impl {
         t.written = true;
       }
     }
+    if (next && !WriteAgainWhileFull(*next)) {
+      // Not published: the client's reports still name the plan it follows, so that one
+      // stays current here (else no later report of this client would be judged).
+      std::lock_guard lock(mutex);
+      if (auto it = tracks.find(event.client_id); it != tracks.end() && it->second.current == next) {
+        it->second.current = previous;
+      }
+      plan = Plan::Failure(Status::kInternalError, "replan: the plan could not be written");
+      next.reset();
+    }
     if (next) {
-      plan_writer.Write(dds::PlanSample(*next).get());
       if (published) published(*next);
       ++owner.replans_;
       spdlog::info("replanned {}: rev {} from step {} published", event.client_id, next->plan.revision,

@@ -33,6 +33,7 @@ test_packages=(
   clang libclang-rt-14-dev   # tests/fuzz: libFuzzer and the sanitizers
   openssl                    # tools/security/make-pki.sh: CAs, identities, signed documents
   python3                    # tests/layers: the include check
+  linux-perf                 # profiling the benchmarks (docs/benchmarks.md "Fleet")
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh
