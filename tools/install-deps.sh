@@ -34,6 +34,7 @@ test_packages=(
   openssl                    # tools/security/make-pki.sh: CAs, identities, signed documents
   python3                    # tests/layers: the include check
   nodejs                     # tests/ros2: Foxglove's ROS 2 CDR, npm ci from its lock file
+  linux-perf                 # profiling the benchmarks (docs/benchmarks.md "Fleet")
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh
