@@ -85,8 +85,12 @@ bool WorkerPool::Submit(SolveJob job, Done done) {
   Sleeper* wake = nullptr;
   {
     std::lock_guard lock(mutex_);
-    if (closed_ || static_cast<int>(queue_.size() + fast_queue_.size()) >= config_.queue_capacity) {
-      return false;
+    const int ahead = static_cast<int>(queue_.size() + fast_queue_.size());
+    if (closed_ || ahead >= config_.queue_capacity) return false;
+    if (job.request.search_ms) {
+      const double cap = std::max(config_.planner.default_search_ms,
+                                  config_.max_search_ms / (1 + ahead + running_.load()));
+      job.request.search_ms = std::min(*job.request.search_ms, cap);
     }
     if (fast) {
       fast_queue_.push_back({std::move(job), std::move(done), std::chrono::steady_clock::now()});

@@ -46,6 +46,11 @@ struct PoolConfig {
   /// cores idle); an idle or sparsely used server, or one with a queue, does not poll. Its
   /// effect on latency: docs/benchmarks.md "Service". 0 = never poll.
   std::chrono::microseconds fast_spin{300};
+  /// The longest search (a request's search_ms) a job gets when nothing else waits; with n
+  /// jobs queued or running before it, max_search_ms / (1 + n), never below the planner's
+  /// default_search_ms (docs/protocol.md "Long searches"). A longer search_ms is cut to it at
+  /// Submit(), so a long search cannot hold a solver while short requests queue behind it.
+  double max_search_ms = 1000;
   PlannerConfig planner;
 };
 

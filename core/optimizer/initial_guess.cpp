@@ -24,17 +24,10 @@ InitialGuess ZeroGuess(const PlanningProblem& p) {
   return g;
 }
 
-// Damped Gauss-Newton fit of u_t to the straight-line states:
+// Damped Gauss-Newton fit of u_t to the given states g.traj.states:
 //   min_u ||x_{t+1} - f(x_t, u)||^2 + rho ||u - u_c||^2,  u_c a quarter of the way to u_max.
-InitialGuess InterpolateGuess(const PlanningProblem& p) {
+void FitControls(const PlanningProblem& p, InitialGuess& g) {
   const int nx = p.nx(), nu = p.nu();
-  InitialGuess g;
-  g.label = "interpolate";
-  g.traj.states.resize(nx, p.K + 1);
-  for (int t = 0; t <= p.K; ++t) {
-    const double s = static_cast<double>(t) / p.K;
-    g.traj.states.col(t) = (1 - s) * p.x0 + s * p.xg;
-  }
   const Eigen::VectorXd mid = 0.5 * (p.u_min + p.u_max);
   const Eigen::VectorXd cruise = mid + 0.25 * (p.u_max - mid);
   constexpr double kRho = 1e-2;
@@ -61,6 +54,18 @@ InitialGuess InterpolateGuess(const PlanningProblem& p) {
     }
     g.traj.controls.col(t) = u;
   }
+}
+
+// The straight line from start to goal, controls fitted to it.
+InitialGuess InterpolateGuess(const PlanningProblem& p) {
+  InitialGuess g;
+  g.label = "interpolate";
+  g.traj.states.resize(p.nx(), p.K + 1);
+  for (int t = 0; t <= p.K; ++t) {
+    const double s = static_cast<double>(t) / p.K;
+    g.traj.states.col(t) = (1 - s) * p.x0 + s * p.xg;
+  }
+  FitControls(p, g);
   return g;
 }
 
@@ -171,6 +176,73 @@ InitialGuess ShiftGuess(const PlanningProblem& p, const Eigen::MatrixXd& u0, int
   g.traj.states = Rollout(p, g.traj.controls);
   g.label = "shift#" + std::to_string(round) + "." + std::to_string(k);
   return g;
+}
+
+InitialGuess KickGuess(const PlanningProblem& p, const Eigen::MatrixXd& u0, unsigned seed) {
+  const InitialGuess noise = RandomGuess(p, 0x5EED0000u + seed);
+  const Eigen::VectorXd mid = 0.5 * (p.u_min + p.u_max);
+  Eigen::MatrixXd u = u0;
+  for (int t = 0; t < p.K; ++t) u.col(t) += kKickScale * (noise.traj.controls.col(t) - mid);
+  InitialGuess g;
+  g.traj.controls = Clamp(p, std::move(u));
+  g.traj.states = Rollout(p, g.traj.controls);
+  g.label = "kick#" + std::to_string(seed);
+  return g;
+}
+
+std::vector<InitialGuess> DetourGuesses(const PlanningProblem& p) {
+  std::vector<InitialGuess> guesses;
+  if (p.obstacles.empty() || p.K < 2) return guesses;
+  const Eigen::Vector2d a(p.x0(0), p.x0(1)), b(p.xg(0), p.xg(1));
+  const Eigen::Vector2d d = b - a;
+  const double length = d.norm();
+  if (length <= 0) return guesses;
+  const Eigen::Vector2d along = d / length, normal(-along.y(), along.x());
+  // The obstacles in the way: their circle, widened by half its radius, meets the segment.
+  struct InTheWay {
+    double s;  // position along the segment, 0..1
+    Eigen::Vector2d center;
+    double radius;
+  };
+  std::vector<InTheWay> in_the_way;
+  for (const CircleObstacle& o : p.obstacles) {
+    const Eigen::Vector2d c(o.cx, o.cy);
+    const double s = std::clamp((c - a).dot(along) / length, 0.0, 1.0);
+    if ((a + s * d - c).norm() < 1.5 * o.radius) in_the_way.push_back({s, c, o.radius});
+  }
+  std::stable_sort(in_the_way.begin(), in_the_way.end(),
+                   [](const InTheWay& x, const InTheWay& y) { return x.s < y.s; });
+  if (in_the_way.size() > static_cast<size_t>(kMaxDetourObstacles)) in_the_way.resize(kMaxDetourObstacles);
+  const int n = static_cast<int>(in_the_way.size());
+  for (int sides = 0; sides < (1 << n); ++sides) {
+    // The polyline start -> one waypoint beside each obstacle -> goal, by arc length.
+    std::vector<Eigen::Vector2d> points{a};
+    for (int i = 0; i < n; ++i) {
+      const double side = (sides >> i) & 1 ? -1.0 : 1.0;
+      points.push_back(in_the_way[i].center + side * 1.6 * in_the_way[i].radius * normal);
+    }
+    points.push_back(b);
+    std::vector<double> arc{0.0};
+    for (size_t i = 1; i < points.size(); ++i) arc.push_back(arc.back() + (points[i] - points[i - 1]).norm());
+    InitialGuess g;
+    g.traj.states.resize(p.nx(), p.K + 1);
+    size_t seg = 1;
+    for (int t = 0; t <= p.K; ++t) {
+      const double s = static_cast<double>(t) / p.K;
+      g.traj.states.col(t) = (1 - s) * p.x0 + s * p.xg;
+      const double at = s * arc.back();
+      while (seg + 1 < points.size() && arc[seg] < at) ++seg;
+      const double span = arc[seg] - arc[seg - 1];
+      const double w = span > 0 ? std::clamp((at - arc[seg - 1]) / span, 0.0, 1.0) : 1.0;
+      const Eigen::Vector2d q = (1 - w) * points[seg - 1] + w * points[seg];
+      g.traj.states(0, t) = q.x();
+      g.traj.states(1, t) = q.y();
+    }
+    FitControls(p, g);
+    g.label = "detour#" + std::to_string(sides);
+    guesses.push_back(std::move(g));
+  }
+  return guesses;
 }
 
 InitialGuess GuessFromWarmStart(const PlanningProblem& p, const WarmStart& w) {

@@ -67,6 +67,25 @@ std::vector<InitialGuess> MakeInitialGuesses(const PlanningProblem& problem,
 InitialGuess ShiftGuess(const PlanningProblem& problem, const Eigen::MatrixXd& controls,
                         int round, int k, bool fresh);
 
+/// A kick of the incumbent (iterated local search): its controls plus kKickScale times the
+/// deviation from mid-bounds of the smooth pseudo-random controls of `seed` (a seed family
+/// of its own), clamped, states rolled out. It leaves the incumbent's basin while keeping
+/// most of its shape.
+inline constexpr double kKickScale = 0.3;
+InitialGuess KickGuess(const PlanningProblem& problem, const Eigen::MatrixXd& controls, unsigned seed);
+
+/// At most this many obstacles get detour guesses (2^n guesses).
+inline constexpr int kMaxDetourObstacles = 3;
+
+/// Homotopy-style starts for obstacle problems: for the obstacles in the way of the straight
+/// line from start to goal (their circle, widened by half its radius, meets the segment;
+/// the first kMaxDetourObstacles along it), one guess per choice of side: the positions
+/// follow the polyline from the start through a waypoint 1.6 radii beside each obstacle, on
+/// the chosen side, to the goal (evenly by arc length), the other states the straight line,
+/// the controls fitted to them as for "interpolate". Empty when no obstacle is in the way.
+/// Model-independent: the planar position is the first two states (docs/models.md).
+std::vector<InitialGuess> DetourGuesses(const PlanningProblem& problem);
+
 /// One guess of a named strategy; `seed` matters only for "random".
 InitialGuess MakeGuess(const PlanningProblem& problem, std::string_view strategy,
                        unsigned seed = 0);

@@ -83,16 +83,32 @@ struct Planner::Impl {
     std::string backend;
   };
 
+  // The times that end a search: the request's deadline and the search's budget.
+  struct Clocks {
+    std::optional<Clock::time_point> deadline, budget_end;
+    std::optional<Clock::time_point> Limit() const {
+      if (!deadline) return budget_end;
+      if (!budget_end) return deadline;
+      return std::min(*deadline, *budget_end);
+    }
+    bool Expired() const {
+      const auto limit = Limit();
+      return limit && Clock::now() > *limit;
+    }
+    // The stop reason once a limit has passed.
+    const char* Reason() const {
+      return deadline && Clock::now() > *deadline ? "deadline" : "budget";
+    }
+  };
+
   // One batch of guesses on `backend` ("ipopt" or "riccati"): riccati ones in parallel,
-  // Ipopt ones in order; a guess whose turn comes after the deadline is not tried.
+  // Ipopt ones in order; a guess whose turn comes after the limit is not tried (its
+  // outcome stays unset), except the request's very first.
   void SolveBatch(const std::string& backend, const PlanningProblem& problem,
                   const std::vector<InitialGuess>& guesses, const SolveOptions& options,
-                  std::optional<Clock::time_point> deadline, int first_index,
-                  Outcome* out) {
+                  const Clocks& clocks, int first_index, Outcome* out) {
     const int n = static_cast<int>(guesses.size());
-    auto expired = [&](int i) {
-      return first_index + i > 0 && deadline && Clock::now() > *deadline;
-    };
+    auto expired = [&](int i) { return first_index + i > 0 && clocks.Expired(); };
     if (backend == "ipopt") {
       for (int i = 0; i < n && !expired(i); ++i) {
         ++solves;
@@ -109,26 +125,27 @@ struct Planner::Impl {
     });
   }
 
-  // The first guesses on the primary backend. "auto" then re-solves failed starts (not
-  // timeouts: the time is gone) on Ipopt, in order, when no riccati start returned a plan.
-  std::vector<Outcome> SolveStarts(const std::string& solver, const PlanningProblem& problem,
-                                   const std::vector<InitialGuess>& guesses,
-                                   const SolveOptions& options,
-                                   std::optional<Clock::time_point> deadline) {
+  // The first guesses on the primary backend, appended to `out`. "auto" then re-solves
+  // failed starts (not timeouts: the time is gone) on Ipopt, in order, when no riccati start
+  // returned a plan.
+  void SolveStarts(const std::string& solver, const PlanningProblem& problem,
+                   const std::vector<InitialGuess>& guesses, const SolveOptions& options,
+                   const Clocks& clocks, std::vector<Outcome>& all) {
     const std::string primary = solver == "auto" ? config.auto_solver : solver;
     const int n = static_cast<int>(guesses.size());
-    std::vector<Outcome> out(n);
-    SolveBatch(primary, problem, guesses, options, deadline, 0, out.data());
-    if (solver != "auto" || primary == "ipopt") return out;
-    auto expired = [&](int i) { return i > 0 && deadline && Clock::now() > *deadline; };
+    const int first = static_cast<int>(all.size());
+    all.resize(first + n);
+    Outcome* out = all.data() + first;
+    SolveBatch(primary, problem, guesses, options, clocks, first, out);
+    if (solver != "auto" || primary == "ipopt") return;
     bool any_ok = false;
-    for (const Outcome& o : out) any_ok |= o.result && o.result->status == Status::kOk;
+    for (const Outcome& o : all) any_ok |= o.result && o.result->status == Status::kOk;
     for (int i = 0; i < n && !any_ok; ++i) {
       Outcome& o = out[i];
-      if (!o.result || o.result->status == Status::kTimeout || expired(i)) continue;
+      if (!o.result || o.result->status == Status::kTimeout || (first + i > 0 && clocks.Expired())) continue;
       if (!config.ipopt) {
         needs_ipopt = true;  // not the answer: the caller solves it elsewhere
-        return out;
+        return;
       }
       ++solves;
       SolveResult fallback = ipopt->Solve(problem, guesses[i], options);
@@ -136,33 +153,74 @@ struct Planner::Impl {
       o.result = std::move(fallback);
       o.backend = "ipopt";
     }
-    return out;
   }
 
-  // The refinement moves (initial_guess.hpp): rounds of kMoveBatch time-shifted copies of
-  // the incumbent (the best plan so far, ties to the lowest index), solved on the primary
-  // backend and appended to `out`. Deterministic: a round depends only on the outcomes of
-  // the rounds before it, never on which thread solved what.
-  void SolveMoves(const std::string& solver, const PlanningProblem& problem, int moves,
-                  const SolveOptions& options, std::optional<Clock::time_point> deadline,
-                  std::vector<Outcome>& out) {
+  // How the rounds after the first guesses go.
+  struct RoundRule {
+    int moves = 0;       // fixed schedule: the refinement moves in all; search: unused
+    bool search = false;  // the anytime search: rounds until converged, capped or out of time
+    int randoms = 0;     // search: new random starts per round
+    int kicks = 0;       // search: kicks of the incumbent per round
+    unsigned next_kick = 0;
+    int patience = 0;    // search: rounds in a row without a better plan that end it
+    unsigned next_seed = 1;  // search: the seed of the next random start
+  };
+
+  // The rounds (initial_guess.hpp): kMoveBatch time-shifted copies of the incumbent (the
+  // best plan so far, ties to the lowest index) and, in the search, `randoms` new random
+  // starts, solved on the primary backend and appended to `out`. Deterministic: a round
+  // depends only on the outcomes of the rounds before it, never on which thread solved what
+  // or how fast. Returns the stop reason (docs/plan.md).
+  const char* SolveRounds(const std::string& solver, const PlanningProblem& problem,
+                          RoundRule rule, const SolveOptions& options, const Clocks& clocks,
+                          std::vector<Outcome>& out) {
     const std::string primary = solver == "auto" ? config.auto_solver : solver;
+    auto cut = [&](int from) {
+      for (int i = from; i < static_cast<int>(out.size()); ++i)
+        if (!out[i].result) return true;
+      return false;
+    };
+    if (cut(0)) return clocks.Reason();
     int best = BestIndex(out, 0, -1);
-    if (best < 0) return;  // nothing to refine
+    if (best < 0 && !rule.search) return "starts";  // nothing to refine
     bool fresh = true;
-    for (int round = 0, done = 0; done < moves; ++round) {
-      if (deadline && Clock::now() > *deadline) return;
-      const int n = std::min(kMoveBatch, moves - done);
+    int quiet = 0;  // rounds in a row without a better plan
+    for (int round = 0, done = 0;; ++round) {
+      int moves = 0, kicks = 0, randoms = 0;
+      if (rule.search) {
+        if (quiet >= rule.patience) return "converged";
+        const int room = kMaxSearchSolves - static_cast<int>(out.size());
+        if (room <= 0) return "starts";
+        moves = best < 0 || problem.K < 2 ? 0 : std::min(kMoveBatch, room);
+        kicks = best < 0 ? 0 : std::min(rule.kicks, room - moves);
+        randoms = std::min(best < 0 ? kMoveBatch + rule.kicks + rule.randoms : rule.randoms, room - moves - kicks);
+        if (moves + kicks + randoms == 0) return "converged";
+      } else {
+        if (done >= rule.moves) return "starts";
+        moves = std::min(kMoveBatch, rule.moves - done);
+      }
+      if (clocks.Expired()) return clocks.Reason();
       std::vector<InitialGuess> guesses;
-      for (int k = 0; k < n; ++k)
+      for (int k = 0; k < moves; ++k)
         guesses.push_back(ShiftGuess(problem, out[best].result->traj.controls, round, k, fresh));
+      for (int k = 0; k < kicks; ++k)
+        guesses.push_back(KickGuess(problem, out[best].result->traj.controls, rule.next_kick++));
+      for (int k = 0; k < randoms; ++k) guesses.push_back(MakeGuess(problem, "random", rule.next_seed++));
       const int first = static_cast<int>(out.size());
+      const int n = moves + kicks + randoms;
       out.resize(first + n);
-      SolveBatch(primary, problem, guesses, options, deadline, first, out.data() + first);
-      const double before = out[best].result->cost;
+      SolveBatch(primary, problem, guesses, options, clocks, first, out.data() + first);
+      const int before_index = best;
       best = BestIndex(out, first, best);
-      fresh = out[best].result->cost < before - 1e-9 * (1 + std::abs(before));
+      if (before_index < 0) {
+        fresh = best >= 0;
+      } else {
+        const double before = out[before_index].result->cost;
+        fresh = out[best].result->cost < before - 1e-9 * (1 + std::abs(before));
+      }
+      quiet = fresh ? 0 : quiet + 1;
       done += n;
+      if (cut(first)) return clocks.Reason();
     }
   }
 
@@ -221,28 +279,63 @@ Plan Planner::Solve(const Request& request, std::optional<Clock::time_point> dea
 Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
                                std::optional<Clock::time_point> deadline) {
   const PlanningProblem problem = BuildProblem(request);
+  // The anytime search, or a fixed number of solves (docs/request.md "The search"): by
+  // default only on the riccati backend (an Ipopt solve costs about a hundred riccati ones,
+  // so a search there would end by its budget, and its plan depend on the machine's speed).
+  const std::string primary = request.solver == "auto" ? config.auto_solver : request.solver;
+  const bool search = !request.warm_start && request.starts == 1 &&
+                      (request.search_ms.has_value() ||
+                       (request.initial_guess == "auto" && primary == "riccati"));
   std::vector<InitialGuess> guesses;
-  const StartSchedule schedule =
-      request.warm_start ? ScheduleStarts(request.starts, problem.K)
-                         : ScheduleStarts(TotalStarts(request.initial_guess, request.starts), problem.K);
-  if (request.warm_start) {
-    guesses.push_back(GuessFromWarmStart(problem, *request.warm_start));
-    for (int i = 1; i < schedule.first; ++i) guesses.push_back(MakeGuess(problem, "random", i));
+  RoundRule rule;
+  if (search) {
+    rule.search = true;
+    rule.randoms = config.search_randoms;
+    rule.kicks = config.search_kicks;
+    rule.patience = config.search_patience;
+    const int first = std::max(1, config.search_first);
+    unsigned seed = 1;
+    if (request.initial_guess == "auto") {
+      guesses.push_back(MakeGuess(problem, "interpolate"));
+      if (first > 1) guesses.push_back(MakeGuess(problem, "zero"));
+    } else {
+      guesses.push_back(MakeGuess(problem, request.initial_guess, 0));
+    }
+    while (static_cast<int>(guesses.size()) < first) guesses.push_back(MakeGuess(problem, "random", seed++));
+    for (InitialGuess& g : DetourGuesses(problem)) guesses.push_back(std::move(g));
+    rule.next_seed = seed;
   } else {
-    guesses = MakeInitialGuesses(problem, request.initial_guess, request.starts);
+    const StartSchedule schedule =
+        request.warm_start ? ScheduleStarts(request.starts, problem.K)
+                           : ScheduleStarts(TotalStarts(request.initial_guess, request.starts), problem.K);
+    rule.moves = schedule.moves;
+    if (request.warm_start) {
+      guesses.push_back(GuessFromWarmStart(problem, *request.warm_start));
+      for (int i = 1; i < schedule.first; ++i) guesses.push_back(MakeGuess(problem, "random", i));
+    } else {
+      guesses = MakeInitialGuesses(problem, request.initial_guess, request.starts);
+    }
   }
   SolveOptions options;
   options.deadline = deadline;
   options.max_iterations = request.max_iterations.value_or(config.max_iterations);
   options.tolerance = config.tolerance;
 
-  std::vector<Impl::Outcome> outcomes =
-      SolveStarts(request.solver, problem, guesses, options, deadline);
+  const auto search_start = Clock::now();
+  Clocks clocks;
+  clocks.deadline = deadline;
+  if (search || request.search_ms) {
+    const double budget = request.search_ms.value_or(config.default_search_ms);
+    clocks.budget_end = search_start + std::chrono::microseconds(static_cast<long long>(budget * 1e3));
+  }
+  std::vector<Impl::Outcome> outcomes;
+  SolveStarts(request.solver, problem, guesses, options, clocks, outcomes);
   if (needs_ipopt) {
     return Plan::Failure(Status::kInternalError,
                          "planner: this solve needs the Ipopt fallback, which this planner may not run");
   }
-  SolveMoves(request.solver, problem, schedule.moves, options, deadline, outcomes);
+  const char* stop = SolveRounds(request.solver, problem, rule, options, clocks, outcomes);
+  const double search_ms = Ms(Clock::now() - search_start);
   // Best feasible plan, ties to the lowest index; else the first failure.
   std::optional<SolveResult> best, first_failure;
   std::string best_backend;
@@ -280,6 +373,8 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
   plan.details.raw_message = chosen.raw_message;
   plan.details.starts_tried = tried;
   plan.details.start_index = best_index;
+  plan.details.search_ms = search_ms;
+  plan.details.stop_reason = stop;
   if (plan.ok()) {
     const Linearization lin = Linearize(*problem.model, problem.dt, plan.nominal);
     plan.gains = ComputeGains(lin, problem.Wx, problem.Wu, problem.Wx).L;

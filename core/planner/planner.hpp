@@ -10,7 +10,10 @@
 /// planner's solver threads when the backend is riccati; Ipopt solves are serialized
 /// process-wide (Debian's sequential MUMPS), so parallel Ipopt solves need one Planner per
 /// process. The chosen plan is the best feasible one, ties broken by the lowest start index,
-/// whatever the number of threads.
+/// whatever the number of threads. Without `starts` and `warm_start` the request gets the
+/// anytime search (docs/request.md "The search"): batches of solves, each batch decided by
+/// the outcomes of the ones before it, until it converges, reaches kMaxSearchSolves or runs
+/// out of time; the plan's stop_reason says which.
 
 #include <chrono>
 #include <memory>
@@ -36,9 +39,20 @@ struct PlannerConfig {
   /// included: 0 = one per hardware core (at most kMaxSolverThreads), 1 = no extra thread.
   /// Ipopt solves stay serialized. The plan does not depend on this number.
   int solver_threads = 0;
+  /// The search (docs/request.md "The search"): its time budget when the request gives no
+  /// search_ms, ms; the first guesses it solves in one batch (plus the detour guesses of
+  /// obstacle problems); the new random starts of each round (beside kMoveBatch refinement
+  /// moves); the rounds in a row without a better plan after which it has converged.
+  double default_search_ms = 50;
+  int search_first = 12;
+  int search_randoms = 4;
+  int search_kicks = 0;  ///< kicks of the incumbent per round (KickGuess), beside the randoms
+  int search_patience = 4;
 };
 
 inline constexpr int kMaxSolverThreads = 16;
+/// The most solves one search runs (then it stops with stop_reason "starts").
+inline constexpr int kMaxSearchSolves = 256;
 
 namespace internal {
 /// The number of solver threads that PlannerConfig::solver_threads = n gives.

@@ -68,6 +68,8 @@ inline constexpr double kMaxReplanThreshold = 1e6;
 inline constexpr double kMaxDeadlineMs = 3.6e6;
 /// noise_eps.
 inline constexpr Range kNoiseEpsRange{0.0, 10.0};
+/// search_ms: > 0 and at most this (one minute; docs/request.md "The search").
+inline constexpr double kMaxSearchMs = 60000.0;
 
 // --- Messages ----------------------------------------------------------------------------
 

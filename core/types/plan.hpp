@@ -29,8 +29,11 @@ struct SolverDetails {
   double solve_time_ms = 0;  ///< wall time of the whole request (all starts)
   int raw_code = 0;          ///< the backend's own return code (Ipopt ApplicationReturnStatus)
   std::string raw_message;   ///< its name, e.g. "Solve_Succeeded"
-  int starts_tried = 0;      ///< initial guesses solved
-  int start_index = 0;       ///< which of them won
+  int starts_tried = 0;      ///< solves run (initial guesses and refinement moves)
+  int start_index = 0;       ///< the solve, in order, that found the plan returned
+  double search_ms = 0;      ///< wall time of the search (the solves), ms
+  /// Why the search stopped: "converged", "starts", "budget", "deadline" (docs/plan.md).
+  std::string stop_reason;
 };
 
 struct Plan {
@@ -85,6 +88,8 @@ struct Plan {
     v("details.raw_message"_field, s.details.raw_message);
     v("details.starts_tried"_field, s.details.starts_tried);
     v("details.start_index"_field, s.details.start_index);
+    v("details.search_ms"_field, s.details.search_ms);
+    v("details.stop_reason"_field, s.details.stop_reason);
     v("covariance"_field, s.covariance, StepMatrices{s.horizon + 1, s.nx, s.nx, true});
     v("noise_sigma"_field, s.noise_sigma);
     v("predicted_cost"_field, s.predicted_cost);

@@ -103,6 +103,9 @@ struct Request {
   std::string solver = "auto";             ///< "auto", "ipopt", "riccati"
   std::string initial_guess = "auto";      ///< "auto", "zero", "interpolate", "random"
   int starts = 1;                          ///< deterministic initial guesses; best wins
+  /// Time budget of the multi-start search (docs/request.md "The search"); default: the
+  /// planner's (PlannerConfig::default_search_ms).
+  std::optional<double> search_ms;
   std::optional<WarmStart> warm_start;
   std::optional<double> noise_eps;  ///< asks for the predicted covariance (docs/problem.md)
   std::optional<int> max_iterations;
@@ -129,6 +132,7 @@ struct Request {
     v("solver", s.solver);
     v("initial_guess", s.initial_guess);
     v("starts", s.starts);
+    v("search_ms", s.search_ms);
     v("warm_start", s.warm_start);
     v("noise_eps", s.noise_eps);
     v("max_iterations", s.max_iterations);

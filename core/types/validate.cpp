@@ -178,6 +178,14 @@ void CheckScalars(Checker& c, const Request& r) {
   if (r.starts < 1 || r.starts > kMaxStarts)
     c.Fail("starts", "is " + std::to_string(r.starts),
            "give a whole number from 1 to " + std::to_string(kMaxStarts));
+  if (r.search_ms && (!std::isfinite(*r.search_ms) || *r.search_ms <= 0))
+    c.Fail("search_ms", "must be > 0, got " + str(*r.search_ms),
+           "give a positive number of milliseconds, or leave it out for the default");
+  else if (r.search_ms && *r.search_ms > kMaxSearchMs)
+    c.Fail("search_ms", "is " + str(*r.search_ms) + ", beyond the limit " + str(kMaxSearchMs) +
+                            " (one minute)",
+           "give at most " + std::to_string(static_cast<long>(kMaxSearchMs)) +
+               " milliseconds, or leave it out for the default");
   if (r.max_iterations && (*r.max_iterations < 1 || *r.max_iterations > kMaxIterationsLimit))
     c.Fail("max_iterations", "is " + std::to_string(*r.max_iterations),
            "give a whole number from 1 to " + std::to_string(kMaxIterationsLimit));

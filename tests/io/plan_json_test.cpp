@@ -41,7 +41,7 @@ Plan SmallPlan() {
   Eigen::MatrixXd L(1, 2);
   L << 0.25, 0.75;
   p.gains.push_back(L);
-  p.details = {"riccati", 3, 1.5, 0, "Solve_Succeeded", 1, 0};
+  p.details = {"riccati", 3, 1.5, 0, "Solve_Succeeded", 1, 0, 1.25, "converged"};
   Eigen::MatrixXd S1(2, 2);
   S1 << 1, 2, 3, 4;
   p.covariance = std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Zero(2, 2), S1};
@@ -60,7 +60,8 @@ TEST(PlanJson, WritesTheTextSpelledOutHereStatusAndMessageFirst) {
       R"({"status":"ok","message":"","model":"car","nx":2,"nu":1,"horizon":1,"dt":0.5,"cost":1.25,)"
       R"("states":[[0.0,1.0],[2.0,3.0]],"controls":[[-0.5]],"gains":[[[0.25,0.75]]],)"
       R"("iterations":3,"solve_time_ms":1.5,"solver":"riccati",)"
-      R"("details":{"raw_code":0,"raw_message":"Solve_Succeeded","starts_tried":1,"start_index":0},)"
+      R"("details":{"raw_code":0,"raw_message":"Solve_Succeeded","starts_tried":1,"start_index":0,)"
+      R"("search_ms":1.25,"stop_reason":"converged"},)"
       R"("covariance":[[0.0,0.0,0.0,0.0],[1.0,2.0,3.0,4.0]],"noise_sigma":0.125,"predicted_cost":2.5,)"
       R"("plan_id":"srv-1","revision":1,"start_step":2,"replan_reason":"tracking_error","trigger_error":0.375})";
   EXPECT_EQ(PlanToJson(SmallPlan(), -1), expected);
@@ -76,12 +77,12 @@ TEST(PlanJson, AnOkPlanWithoutTheOptionalPartsWritesEveryOtherKey) {
   p.start_step = 0;
   p.replan_reason.clear();
   p.trigger_error = 0;
-  p.details = {"", 0, 0, 0, "", 0, 0};
+  p.details = {"", 0, 0, 0, "", 0, 0, 0, ""};
   const std::string expected =
       R"({"status":"ok","message":"","model":"car","nx":2,"nu":1,"horizon":1,"dt":0.5,"cost":1.25,)"
       R"("states":[[0.0,1.0],[2.0,3.0]],"controls":[[-0.5]],"gains":[[[0.25,0.75]]],)"
       R"("iterations":0,"solve_time_ms":0.0,"solver":"",)"
-      R"("details":{"raw_code":0,"raw_message":"","starts_tried":0,"start_index":0},)"
+      R"("details":{"raw_code":0,"raw_message":"","starts_tried":0,"start_index":0,"search_ms":0.0,"stop_reason":""},)"
       R"("plan_id":"","revision":0,"start_step":0})";
   EXPECT_EQ(PlanToJson(p, -1), expected);
 }
@@ -111,7 +112,7 @@ TEST(PlanJson, AFailedSolveKeepsItsLastIterateButHasNoGains) {
   EXPECT_FALSE(j.contains("gains"));
   EXPECT_FALSE(j.contains("covariance"));
   EXPECT_EQ(j["states"], nlohmann::ordered_json::parse("[[0,1],[2,3]]"));
-  EXPECT_EQ(j["details"], nlohmann::ordered_json::parse(R"({"raw_message":"Solve_Succeeded","starts_tried":1})"))
+  EXPECT_EQ(j["details"], nlohmann::ordered_json::parse(R"({"raw_message":"Solve_Succeeded","starts_tried":1,"search_ms":1.25,"stop_reason":"converged"})"))
       << "the members at their default are left out too";
   const Plan back = ParsePlan(j.dump());
   EXPECT_EQ(back.nominal.states, p.nominal.states);
@@ -212,7 +213,7 @@ TEST(PlanJson, EveryFieldOfTheListSurvivesAWriteAndARead) {
 const std::set<std::string> kPlanKeys = {
     "status", "message", "model", "nx", "nu", "horizon", "dt", "cost", "states", "controls", "gains",
     "iterations", "solve_time_ms", "solver", "details.raw_code", "details.raw_message",
-    "details.starts_tried", "details.start_index", "covariance", "noise_sigma", "predicted_cost",
+    "details.starts_tried", "details.start_index", "details.search_ms", "details.stop_reason", "covariance", "noise_sigma", "predicted_cost",
     "plan_id", "revision", "start_step", "replan_reason", "trigger_error"};
 
 TEST(PlanJson, TheFieldListNamesTheKeysOfThePlan) {

@@ -176,6 +176,8 @@ inline Plan DistinctPlan() {
   p.details.raw_message = "raw-message-11";
   p.details.starts_tried = 12;
   p.details.start_index = 13;
+  p.details.search_ms = 13.25;
+  p.details.stop_reason = "stop-reason-13";
   p.covariance = std::vector<Eigen::MatrixXd>();
   for (int t = 0; t < 5; ++t) p.covariance->push_back(Counting(3, 3, 400 + 10 * t));
   p.noise_sigma = 0.015;

@@ -119,6 +119,7 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   SetOpt(s.has_max_iterations, s.max_iterations, r.max_iterations);
   s.target_server = const_cast<char*>("");
   s.target_epoch = 0;
+  SetOpt(s.has_search_ms, s.search_ms, r.search_ms);
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -161,6 +162,7 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   }
   r.noise_eps = GetOpt<double>(s.has_noise_eps, s.noise_eps, same);
   r.max_iterations = GetOpt<int>(s.has_max_iterations, s.max_iterations, [](int32_t x) { return int{x}; });
+  r.search_ms = GetOpt<double>(s.has_search_ms, s.search_ms, same);
   return r;
 }
 
@@ -285,7 +287,7 @@ decltype(auto) Member(S& s) {
   TLQR_OPTIONAL(noise_sigma) TLQR_OPTIONAL(predicted_cost) TLQR_MEMBER(replan_reason)
   TLQR_MEMBER(trigger_error) TLQR_MEMBER(replan_threshold) TLQR_MEMBER(server_id)
   TLQR_MEMBER(solves_total) TLQR_MEMBER(request) TLQR_MEMBER(requester) TLQR_MEMBER(target_epoch)
-  TLQR_MEMBER(publisher) { TLQR_NO_MEMBER }
+  TLQR_MEMBER(publisher) TLQR_MEMBER(search_ms) TLQR_MEMBER(stop_reason) { TLQR_NO_MEMBER }
 }
 
 template <class F, SampleOf<tlqr_idl_TrackingReport> S>

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "tlqr/optimizer/initial_guess.hpp"
@@ -110,15 +111,17 @@ TEST(Planner, WarmStartFromAPlanReturnsThatOptimum) {
 }
 
 // Against the paper scenario's known numbers, not against another run of the planner: the
-// default starts stop at the optimum that Ipopt reaches from zero controls (1.0393478), and
-// 32 starts find the best known optimum J* = 1.0340543436 (a 1,300-start search) with its
-// final state, both to 1e-6.
-TEST(Planner, MoreStartsReachTheBestKnownOptimumThatTheDefaultStartsMiss) {
+// old default of 4 starts (`starts: 4`) stops at the optimum that Ipopt reaches from zero
+// controls (1.0393478), and 32 starts find the best known optimum J* = 1.0340543436 (a
+// 1,300-start search) with its final state, both to 1e-6.
+TEST(Planner, MoreStartsReachTheBestKnownOptimumThatFourStartsMiss) {
   Planner planner;
   Request r = testing::PaperRequest();
-  const Plan defaults = SolveAndCheck(planner, r);
-  ASSERT_TRUE(defaults.ok()) << defaults.message;
-  EXPECT_NEAR(defaults.cost, testing::kPaperZeroGuessCost, 1e-6);
+  r.starts = 4;
+  const Plan four = SolveAndCheck(planner, r);
+  ASSERT_TRUE(four.ok()) << four.message;
+  EXPECT_NEAR(four.cost, testing::kPaperZeroGuessCost, 1e-6);
+  EXPECT_EQ(four.details.stop_reason, "starts");
   r.starts = 32;
   const Plan many = SolveAndCheck(planner, r);
   ASSERT_TRUE(many.ok()) << many.message;
@@ -250,6 +253,143 @@ TEST(PlannerThreads, ZeroMeansOnePerCoreAndIpoptStartsStaySerial) {
   EXPECT_EQ(plan.details.solver, "ipopt");
   EXPECT_EQ(plan.details.starts_tried, 3);
   EXPECT_EQ(planner.solves(), 3);
+}
+
+}  // namespace
+}  // namespace tlqr
+
+namespace tlqr {
+namespace {
+
+// The search's rule without its time cap, so that the test does not race a clock on a
+// loaded machine: the stop is by convergence (or the solve cap), never by time.
+PlannerConfig Untimed(int threads = 0) {
+  PlannerConfig c;
+  c.default_search_ms = kMaxSearchMs;
+  c.solver_threads = threads;
+  return c;
+}
+
+// The reference optimum of the paper scenario from bench/start_search's reference search
+// (1,000 random starts, seeds 1000..1999, plus "interpolate" and "zero", riccati backend;
+// docs/benchmarks.md "Start search"): 4 of the 1,002 starts reach it. The default search
+// must reach it to 1e-6 relative, and stop by convergence.
+constexpr double kPaperReferenceCost = 1.0340543;
+
+TEST(PlannerSearch, TheDefaultSearchReachesTheReferenceOptimumOfThePaperScenario) {
+  EXPECT_EQ(PlannerConfig{}.default_search_ms, 50.0);  // docs/request.md
+  Planner planner(Untimed());
+  const Plan plan = SolveAndCheck(planner, testing::PaperRequest());
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_NEAR(plan.cost / kPaperReferenceCost - 1, 0.0, 1e-6) << plan.cost;
+  EXPECT_EQ(plan.details.stop_reason, "converged");
+  EXPECT_EQ(plan.details.solver, "riccati");
+  EXPECT_GT(plan.details.search_ms, 0.0);
+  // 12 first guesses, then rounds of 8; it converges 4 quiet rounds after the last gain.
+  EXPECT_GE(plan.details.starts_tried, 12 + 4 * 8);
+  EXPECT_EQ((plan.details.starts_tried - 12) % 8, 0);
+  EXPECT_LT(plan.details.start_index, plan.details.starts_tried - 4 * 8 + 8);
+  EXPECT_EQ(planner.solves(), plan.details.starts_tried);
+}
+
+// The same request gives the same plan whatever the number of solver threads (and the
+// machine's speed) when the search stops by convergence: on the paper scenario and with an
+// obstacle (which adds the detour guesses).
+TEST(PlannerSearch, PlanDoesNotDependOnTheNumberOfSolverThreads) {
+  Request obstacle = testing::PaperRequest();
+  obstacle.obstacles = {{{-1.0, 0.75}, 0.1}};
+  for (const Request& r : {testing::PaperRequest(), obstacle}) {
+    std::vector<Plan> plans;
+    for (int threads : {1, 2, 5}) {
+      Planner planner(Untimed(threads));
+      for (int repeat = 0; repeat < 2; ++repeat) plans.push_back(SolveAndCheck(planner, r));
+    }
+    for (const Plan& p : plans) {
+      ASSERT_TRUE(p.ok()) << p.message;
+      EXPECT_EQ(p.details.stop_reason, "converged");
+      EXPECT_EQ(p.cost, plans[0].cost);
+      EXPECT_EQ(p.details.start_index, plans[0].details.start_index);
+      EXPECT_EQ(p.details.starts_tried, plans[0].details.starts_tried);
+      EXPECT_EQ((p.nominal.states - plans[0].nominal.states).cwiseAbs().maxCoeff(), 0.0);
+    }
+  }
+}
+
+// `starts: N` is exactly N solves (max(N, 4) with "auto"), however long the search would go.
+TEST(PlannerSearch, StartsRunsExactlyThatManySolves) {
+  Planner planner(Untimed(2));
+  Request r = testing::PaperRequest();
+  r.solver = "riccati";
+  long before = planner.solves();
+  for (auto [guess, starts, solves] : {std::tuple{"auto", 2, 4}, std::tuple{"auto", 7, 7},
+                                       std::tuple{"auto", 32, 32}, std::tuple{"random", 7, 7},
+                                       std::tuple{"zero", 1, 1}}) {
+    r.initial_guess = guess;
+    r.starts = starts;
+    const Plan plan = SolveAndCheck(planner, r);
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    EXPECT_EQ(plan.details.starts_tried, solves) << guess << " " << starts;
+    EXPECT_EQ(planner.solves() - before, solves) << guess << " " << starts;
+    EXPECT_EQ(plan.details.stop_reason, "starts");
+    before = planner.solves();
+  }
+  // A warm start is one solve, no search (a replan).
+  r.initial_guess = "auto";
+  r.starts = 1;
+  const Plan first = planner.Solve(r);
+  ASSERT_TRUE(first.ok());
+  r.warm_start = WarmStart{};
+  for (int t = 0; t <= r.horizon; ++t) {
+    r.warm_start->states.emplace_back(first.nominal.states.col(t).data(), first.nominal.states.col(t).data() + 3);
+  }
+  for (int t = 0; t < r.horizon; ++t) {
+    r.warm_start->controls.emplace_back(first.nominal.controls.col(t).data(), first.nominal.controls.col(t).data() + 2);
+  }
+  before = planner.solves();
+  const Plan warm = SolveAndCheck(planner, r);
+  ASSERT_TRUE(warm.ok()) << warm.message;
+  EXPECT_EQ(planner.solves() - before, 1);
+  EXPECT_EQ(warm.details.stop_reason, "starts");
+}
+
+// A budget shorter than one solve: the first solve runs (always), the rest of the first
+// batch is skipped, and the plan says the budget stopped it. A request deadline that short
+// stops even the first solve, and the plan says so.
+TEST(PlannerSearch, ABudgetOrDeadlineStopIsReported) {
+  PlannerConfig one_thread;
+  one_thread.solver_threads = 1;  // solve 1 starts after solve 0 ended: > 1 us later
+  Planner planner(one_thread);
+  Request r = testing::PaperRequest();
+  r.search_ms = 1e-3;
+  const Plan plan = SolveAndCheck(planner, r);
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_EQ(plan.details.stop_reason, "budget");
+  EXPECT_EQ(plan.details.starts_tried, 1);
+  EXPECT_EQ(plan.details.start_index, 0);
+  EXPECT_EQ(planner.solves(), 1);
+  // With `starts`, search_ms bounds those solves too.
+  r.starts = 8;
+  const Plan starts = SolveAndCheck(planner, r);
+  EXPECT_EQ(starts.details.stop_reason, "budget");
+  EXPECT_EQ(starts.details.starts_tried, 1);
+  r.starts = 1;
+  r.search_ms.reset();
+  r.deadline_ms = 1e-3;
+  const Plan late = planner.Solve(r);
+  EXPECT_EQ(late.status, Status::kTimeout) << late.message;
+  EXPECT_EQ(late.details.stop_reason, "deadline");
+}
+
+TEST(PlannerSearch, AnOutOfRangeSearchMsIsAnInvalidRequestNamingTheField) {
+  Planner planner;
+  for (double bad : {0.0, -1.0, 1e6, std::nan("")}) {
+    Request r = testing::PaperRequest();
+    r.search_ms = bad;
+    const Plan plan = planner.Solve(r);
+    EXPECT_EQ(plan.status, Status::kInvalidRequest) << bad;
+    EXPECT_EQ(plan.message.rfind("search_ms: ", 0), 0u) << plan.message;
+  }
+  EXPECT_EQ(planner.solves(), 0);
 }
 
 }  // namespace

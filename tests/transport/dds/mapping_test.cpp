@@ -38,6 +38,7 @@ Request FullRequest() {
                            NumberRows{{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}};
   r.noise_eps = 0.05;
   r.max_iterations = 77;
+  r.search_ms = 12.5;
   return r;
 }
 
@@ -78,6 +79,7 @@ void ExpectSameRequest(const Request& a, const Request& b) {
   }
   EXPECT_EQ(a.noise_eps, b.noise_eps);
   EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.search_ms, b.search_ms);
 }
 
 TEST(Mapping, RequestWithEveryFieldRoundTrips) {
