@@ -7,7 +7,7 @@
 // row per scenario: the best reference cost and how many reference starts reach it (within
 // 1e-4 relative), the best cost of all runs, and the gaps J / J_ref - 1.
 //
-//   start_search [R] [threads=N] [first=N] [randoms=N] [kicks=N] [patience=N]
+//   start_search [R] [threads=N] [first=N] [randoms=N] [kicks=N] [patience=N] [budget=MS]
 //     R: reference starts per scenario (default 300); the rest set the search
 //     (PlannerConfig; defaults: its defaults, 1 solver thread).
 #include <algorithm>
@@ -111,16 +111,18 @@ int main(int argc, char** argv) {
   config.search_randoms = Arg(argc, argv, "randoms", config.search_randoms);
   config.search_patience = Arg(argc, argv, "patience", config.search_patience);
   config.search_kicks = Arg(argc, argv, "kicks", config.search_kicks);
+  config.default_search_ms = Arg(argc, argv, "budget", static_cast<int>(config.default_search_ms));
   tlqr::Planner planner(config);
   tlqr::PlannerConfig timed_config = config;
   timed_config.search_patience = tlqr::kMaxSearchSolves;  // stops by time (or the solve cap)
   tlqr::Planner timed(timed_config);
   std::printf("reference: %d random starts (seeds 1000..) + interpolate + zero, riccati backend;\n"
-              "planner: riccati, %d solver thread(s), search first=%d randoms=%d patience=%d;\n"
+              "planner: riccati, %d solver thread(s), search first=%d kicks=%d randoms=%d patience=%d\n"
+              "budget=%.0f ms;\n"
               "gap = J / J_ref - 1; default: solves, solve of the incumbent, ms, stop reason;\n"
               "budget columns: search_ms with no convergence stop (gap / solves)\n",
               R, tlqr::internal::SolverThreadsFor(config.solver_threads), config.search_first,
-              config.search_randoms, config.search_patience);
+              config.search_kicks, config.search_randoms, config.search_patience, config.default_search_ms);
   const double budgets[] = {1, 2, 5, 10, 20, 50};
   std::printf("%-28s | %11s %5s | %11s | %9s %9s | %9s %4s %4s %6s %-9s |", "scenario", "J_ref",
               "hits", "J_best", "starts 4", "starts 32", "default", "n", "at", "ms", "stop");

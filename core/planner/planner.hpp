@@ -41,12 +41,13 @@ struct PlannerConfig {
   int solver_threads = 0;
   /// The search (docs/request.md "The search"): its time budget when the request gives no
   /// search_ms, ms; the first guesses it solves in one batch (plus the detour guesses of
-  /// obstacle problems); the new random starts of each round (beside kMoveBatch refinement
-  /// moves); the rounds in a row without a better plan after which it has converged.
+  /// obstacle problems); the kicks of the incumbent (KickGuess) and the new random starts of
+  /// each round, beside kMoveBatch refinement moves; the rounds in a row without a better
+  /// plan after which it has converged. Chosen by bench/start_search (docs/benchmarks.md).
   double default_search_ms = 50;
   int search_first = 12;
-  int search_randoms = 4;
-  int search_kicks = 0;  ///< kicks of the incumbent per round (KickGuess), beside the randoms
+  int search_kicks = 4;
+  int search_randoms = 0;
   int search_patience = 4;
 };
 

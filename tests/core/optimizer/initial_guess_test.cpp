@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "tlqr/optimizer/initial_guess.hpp"
 #include "scenarios.hpp"
@@ -102,6 +103,57 @@ TEST(InitialGuess, ShiftMovesTheControlsOneStepInTimeAndKeepsTheBounds) {
   const Eigen::MatrixXd big = Eigen::MatrixXd::Constant(p.nu(), K, 10.0);
   const InitialGuess c = ShiftGuess(p, big, 0, 0, true);
   for (int t = 0; t < K; ++t) EXPECT_TRUE((c.traj.controls.col(t).array() <= p.u_max.array()).all());
+}
+
+// Detour guesses: one per choice of side of each obstacle in the way of the straight line,
+// none when nothing is in the way. Checked on the geometry: the path at the obstacle's
+// position along the line is on the chosen side, outside the circle.
+TEST(InitialGuess, DetourGuessesPassEachObstacleInTheWayOnEachSide) {
+  Request r = testing::PaperRequest();  // the line from (-1.5, 0.5) to (-0.5, 1) passes (-1, 0.75)
+  EXPECT_TRUE(DetourGuesses(BuildProblem(r)).empty());
+  r.obstacles = {{{-1.0, 2.0}, 0.1}};  // far off the line
+  EXPECT_TRUE(DetourGuesses(BuildProblem(r)).empty());
+  r.obstacles = {{{-1.0, 0.75}, 0.1}};
+  const PlanningProblem p = BuildProblem(r);
+  const std::vector<InitialGuess> guesses = DetourGuesses(p);
+  ASSERT_EQ(guesses.size(), 2u);
+  const Eigen::Vector2d normal = Eigen::Vector2d(-0.5, 1.0).normalized();  // left of the line
+  double sides[2];
+  for (int i = 0; i < 2; ++i) {
+    const InitialGuess& g = guesses[i];
+    ASSERT_EQ(g.traj.states.cols(), p.K + 1);
+    EXPECT_EQ((g.traj.states.col(0) - p.x0).norm(), 0.0);
+    EXPECT_LT((g.traj.states.col(p.K) - p.xg).norm(), 1e-12);
+    const Eigen::Vector2d mid(g.traj.states(0, p.K / 2), g.traj.states(1, p.K / 2));
+    const Eigen::Vector2d off = mid - Eigen::Vector2d(-1.0, 0.75);
+    EXPECT_GT(off.norm(), 0.1) << i;
+    sides[i] = off.dot(normal);
+    for (int t = 0; t < p.K; ++t) {
+      EXPECT_TRUE((g.traj.controls.col(t).array() >= p.u_min.array()).all());
+      EXPECT_TRUE((g.traj.controls.col(t).array() <= p.u_max.array()).all());
+    }
+  }
+  EXPECT_GT(sides[0], 0.1);
+  EXPECT_LT(sides[1], -0.1);
+  r.obstacles = {{{-1.25, 0.625}, 0.05}, {{-1.0, 0.75}, 0.05}, {{-0.75, 0.875}, 0.05}, {{-0.6, 0.95}, 0.02}};
+  EXPECT_EQ(DetourGuesses(BuildProblem(r)).size(), 8u) << "at most kMaxDetourObstacles = 3 obstacles";
+}
+
+TEST(InitialGuess, KicksAreDeterministicBoundedAndNearTheIncumbent) {
+  const PlanningProblem p = BuildProblem(testing::PaperRequest());
+  const Eigen::MatrixXd u = MakeGuess(p, "interpolate").traj.controls;
+  const InitialGuess a = KickGuess(p, u, 3), b = KickGuess(p, u, 3), c = KickGuess(p, u, 4);
+  EXPECT_EQ(a.traj.controls, b.traj.controls);
+  EXPECT_NE(a.traj.controls, c.traj.controls);
+  EXPECT_GT((a.traj.controls - u).norm(), 0.0);
+  for (int t = 0; t < p.K; ++t) {
+    // Within the bounds, and at most kKickScale of the half-range away from the incumbent.
+    EXPECT_TRUE((a.traj.controls.col(t).array() >= p.u_min.array()).all());
+    EXPECT_TRUE((a.traj.controls.col(t).array() <= p.u_max.array()).all());
+    const Eigen::ArrayXd half = 0.5 * (p.u_max - p.u_min).array();
+    EXPECT_TRUE(((a.traj.controls.col(t) - u.col(t)).array().abs() <= kKickScale * half + 1e-12).all());
+  }
+  EXPECT_LT((Rollout(p, a.traj.controls) - a.traj.states).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 }  // namespace

@@ -153,7 +153,7 @@ TEST(PlannerStarts, ThirtyTwoStartsReachTheBestKnownOptimumOfThePaperScenario) {
 }
 
 // Elsewhere (another model, obstacles, a sideways goal) more starts are never worse than
-// the default 4 and the plans stay feasible.
+// 4 (the former default) and the plans stay feasible.
 TEST(PlannerStarts, ThirtyTwoStartsAreAtLeastAsGoodAsFourOnOtherCases) {
   Planner planner;
   Request unicycle = testing::PaperRequest();
@@ -164,6 +164,7 @@ TEST(PlannerStarts, ThirtyTwoStartsAreAtLeastAsGoodAsFourOnOtherCases) {
   int strictly_better = 0;
   for (Request r : {testing::SidewaysRequest(), obstacle, unicycle}) {
     r.solver = "riccati";
+    r.starts = 4;
     const Plan four = SolveAndCheck(planner, r);
     r.starts = 32;
     const Plan many = SolveAndCheck(planner, r);
@@ -171,7 +172,7 @@ TEST(PlannerStarts, ThirtyTwoStartsAreAtLeastAsGoodAsFourOnOtherCases) {
     EXPECT_LE(many.cost, four.cost + 1e-12) << r.model;
     strictly_better += many.cost < four.cost * (1 - 1e-3);
   }
-  // On the car cases the 4 default starts stop 1-3 % above the best of 32 (measured by
+  // On the car cases 4 starts stop 1-3 % above the best of 32 (measured by
   // bench/start_search): the extra starts must find something.
   EXPECT_GE(strictly_better, 2);
 }
