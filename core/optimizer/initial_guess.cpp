@@ -212,6 +212,7 @@ std::vector<InitialGuess> DetourGuesses(const PlanningProblem& p) {
   }
   std::stable_sort(in_the_way.begin(), in_the_way.end(),
                    [](const InTheWay& x, const InTheWay& y) { return x.s < y.s; });
+  if (in_the_way.empty()) return guesses;
   if (in_the_way.size() > static_cast<size_t>(kMaxDetourObstacles)) in_the_way.resize(kMaxDetourObstacles);
   const int n = static_cast<int>(in_the_way.size());
   for (int sides = 0; sides < (1 << n); ++sides) {

@@ -77,15 +77,22 @@ Plan SolveVia(WorkerPool& pool, SolveJob job) {
 }
 
 TEST(WorkerPool, RiccatiAndAutoRequestsAreSolvedInProcessLikeTheOfflinePlanner) {
-  WorkerPool pool(Config(1, 1, 8));
+  // The search without its time cap on both sides, so that it stops by convergence and the
+  // plans do not depend on how loaded the machine is (docs/request.md "The search").
+  PoolConfig config = Config(1, 1, 8);
+  config.planner.default_search_ms = kMaxSearchMs;
+  PlannerConfig offline_config;
+  offline_config.default_search_ms = kMaxSearchMs;
+  WorkerPool pool(config);
   Request riccati = testing::PaperRequest();
   riccati.solver = "riccati";
   const Request automatic = testing::PaperRequest();  // solver "auto", one start
   EXPECT_TRUE(pool.InProcess(riccati));
   EXPECT_TRUE(pool.InProcess(automatic));
   for (const Request& r : {riccati, automatic}) {
-    const Plan offline = Planner().Solve(r);
+    const Plan offline = Planner(offline_config).Solve(r);
     ASSERT_TRUE(offline.ok()) << offline.message;
+    EXPECT_EQ(offline.details.stop_reason, "converged");
     const Plan plan = SolveVia(pool, Job(r));
     ASSERT_TRUE(plan.ok()) << plan.message;
     EXPECT_EQ(plan.details.solver, offline.details.solver);
