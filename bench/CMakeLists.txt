@@ -19,7 +19,8 @@ target_link_libraries(core_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
 # gains vs K, peak RSS.
 add_executable(solver_bench solver_bench.cpp)
 target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
-target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
+                           ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Scale-out: plans/s with 1 and 2 servers, takeover time after a kill.
 add_executable(scaleout_bench scaleout_bench.cpp)

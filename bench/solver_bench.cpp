@@ -3,7 +3,12 @@
 // the initial guess. Prints one table: cold solve (median over repeats) and iterations,
 // warm re-solve after a one-step shift, TV-LQR gain computation, and the peak RSS.
 //
+// Then the models (docs/models.md): the automatically differentiated car against the car
+// with hand-written derivatives, solve by solve interleaved, and the new vehicles on an
+// obstacle course, at K = 20 and 1000.
+//
 //   solver_bench [--quick]     (--quick: K <= 200, fewer repeats)
+//   solver_bench --models      (only the models' rows)
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -19,6 +24,8 @@
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/runtime/heap.hpp"
+#include "hand_car_model.hpp"
+#include "rng.hpp"
 #include "scenarios.hpp"
 
 namespace {
@@ -107,10 +114,120 @@ double GainsMs(int K, int repeats) {
   return Median(t);
 }
 
+// Nanoseconds per DerivativesRaw call (A, B and the weighted second derivatives of one
+// stage, what the riccati backend evaluates per stage and iteration), median of runs.
+double DerivativeNs(const tlqr::Model& m) {
+  tlqr::testing::Rng rng(3);
+  constexpr int kPoints = 64, kCalls = 20000;
+  std::vector<Eigen::VectorXd> x, u, lam;
+  for (int i = 0; i < kPoints; ++i) {
+    x.push_back(rng.Vector(m.nx())), u.push_back(0.5 * rng.Vector(m.nu())), lam.push_back(rng.Vector(m.nx()));
+  }
+  const int n = m.nx() + m.nu();
+  std::vector<double> A(m.nx() * m.nx()), B(m.nx() * m.nu()), H(n * n), t;
+  double sink = 0;
+  for (int rep = 0; rep < 7; ++rep) {
+    const auto t0 = Clock::now();
+    for (int c = 0; c < kCalls; ++c) {
+      const int i = c % kPoints;
+      m.DerivativesRaw(0.7, x[i].data(), u[i].data(), lam[i].data(), A.data(), B.data(), H.data());
+      sink += H[0];
+    }
+    t.push_back(Ms(Clock::now() - t0) * 1e6 / kCalls);
+  }
+  if (sink == 12345.678) std::printf(" ");
+  return Median(t);
+}
+
+// The car from the paper's start and goal (dt = 14 / K) with the hand-written and the
+// automatically differentiated derivatives, solve by solve interleaved (same moments of
+// load), on one backend: median solve times, iterations, costs.
+void CarRows(tlqr::TrajectoryOptimizer& opt, int K, int repeats) {
+  tlqr::PlanningProblem ad = CarProblem(K, {-1.5, 0.5, 0.0});
+  tlqr::PlanningProblem hand = CarProblem(K, {-1.5, 0.5, 0.0});
+  hand.model = std::make_shared<tlqr::bench::HandCarModel>(0.5);
+  const tlqr::InitialGuess zero = tlqr::MakeGuess(ad, "zero");
+  std::vector<double> th, ta;
+  tlqr::SolveResult rh, ra;
+  for (int i = 0; i < repeats; ++i) {
+    rh = opt.Solve(hand, zero, {});
+    th.push_back(rh.solve_time_ms);
+    ra = opt.Solve(ad, zero, {});
+    ta.push_back(ra.solve_time_ms);
+  }
+  std::printf("%-8s %5d | hand %10.4f ms %4d it | AD %10.4f ms %4d it | AD/hand %5.2f | J %.10f %.10f%s\n",
+              std::string(opt.name()).c_str(), K, Median(th), rh.iterations, Median(ta), ra.iterations,
+              Median(ta) / Median(th), rh.cost, ra.cost,
+              rh.status == tlqr::Status::kOk && ra.status == tlqr::Status::kOk ? "" : "  (not ok)");
+}
+
+// A model on the obstacle course of the vehicle tests (3 m ahead, two staggered obstacles,
+// 16 s, dt = 16 / K), from the "interpolate" guess.
+void VehicleRow(tlqr::TrajectoryOptimizer& opt, const char* model, int nx, const char* integrator,
+                int K, int repeats) {
+  tlqr::Request r;
+  r.model = model;
+  r.start.assign(nx, 0.0);
+  r.goal.assign(nx, 0.0);
+  r.goal[0] = 3.0;
+  r.horizon = K;
+  r.dt = 16.0 / K;
+  r.obstacles = {{{1.0, 0.25}, 0.3}, {{2.0, -0.35}, 0.3}};
+  r.obstacle_margin = 0.05;
+  r.integrator = integrator;
+  const tlqr::PlanningProblem p = tlqr::BuildProblem(r);
+  const tlqr::InitialGuess guess = tlqr::MakeGuess(p, "interpolate");
+  std::vector<double> t;
+  tlqr::SolveResult res;
+  for (int i = 0; i < repeats; ++i) {
+    res = opt.Solve(p, guess, {});
+    t.push_back(res.solve_time_ms);
+  }
+  std::printf("%-8s %-12s %-5s %5d | %10.4f ms %4d it | J %.8f%s\n", std::string(opt.name()).c_str(),
+              model, integrator, K, Median(t), res.iterations, res.cost,
+              res.status == tlqr::Status::kOk ? "" : "  (not ok)");
+}
+
+void ModelRows(bool quick) {
+  auto riccati = tlqr::MakeRiccatiOptimizer();
+  auto ipopt = tlqr::MakeIpoptOptimizer();
+  const tlqr::bench::HandCarModel hand(0.5);
+  const auto ad = tlqr::MakeModel("car");
+  const auto ad_rk4 = tlqr::MakeModel("car", {}, tlqr::Integrator::kRk4);
+  for (int rep = 0; rep < 3; ++rep) {  // interleaved
+    const double h = DerivativeNs(hand), a = DerivativeNs(*ad), a4 = DerivativeNs(*ad_rk4);
+    std::printf("car DerivativesRaw per call: hand %.1f ns, AD %.1f ns (%.2fx), AD rk4 %.1f ns\n", h, a,
+                a / h, a4);
+  }
+  for (const char* name : {"unicycle", "double_integrator_2d", "bicycle", "diff_drive", "car_trailer"}) {
+    std::printf("%s DerivativesRaw per call: euler %.1f ns, rk4 %.1f ns\n", name,
+                DerivativeNs(*tlqr::MakeModel(name)),
+                DerivativeNs(*tlqr::MakeModel(name, {}, tlqr::Integrator::kRk4)));
+  }
+  std::printf("car, paper start/goal, dt = 14/K, zero guess; hand-written vs automatic derivatives\n");
+  for (int K : {20, 100, 1000}) {
+    CarRows(*riccati, K, std::max(quick ? 5 : 11, (quick ? 200 : 4000) / K));
+    CarRows(*ipopt, K, K >= 1000 ? 3 : (quick ? 3 : 7));
+  }
+  std::printf("obstacle course, 16 s, dt = 16/K, interpolate guess\n");
+  for (int K : {20, 1000}) {
+    for (auto [model, nx] : {std::pair{"car", 3}, {"bicycle", 5}, {"diff_drive", 5}, {"car_trailer", 4}}) {
+      for (const char* integrator : {"euler", "rk4"}) {
+        VehicleRow(*riccati, model, nx, integrator, K, K >= 1000 ? 5 : (quick ? 5 : 21));
+        VehicleRow(*ipopt, model, nx, integrator, K, K >= 1000 ? 1 : (quick ? 3 : 5));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   tlqr::runtime::KeepFreedMemory();  // the programs' heap policy (runtime/heap.hpp)
+  if (argc > 1 && std::strcmp(argv[1], "--models") == 0) {
+    ModelRows(false);
+    return 0;
+  }
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   std::vector<int> horizons = {20, 50, 100, 200, 500, 1000};
   if (quick) horizons = {20, 50, 100, 200};
@@ -151,6 +268,7 @@ int main(int argc, char** argv) {
                 threads, threads > 0 ? threads : tlqr::internal::SolverThreadsFor(0), Median(t),
                 plan.cost, plan.details.start_index, plan.ok() ? "ok" : plan.message.c_str());
   }
+  ModelRows(quick);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak RSS: %.1f MB\n", ru.ru_maxrss / 1024.0);

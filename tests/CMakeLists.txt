@@ -35,6 +35,7 @@ tlqr_add_gtest(optimizer_test
   LIBS tlqr_core)
 tlqr_add_gtest(planner_test
   SOURCES core/planner/planner_test.cpp
+          core/planner/vehicles_test.cpp
   LIBS tlqr_core tlqr_json)
 tlqr_add_gtest(sim_test
   SOURCES core/sim/simulator_test.cpp

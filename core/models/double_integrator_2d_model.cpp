@@ -1,54 +1,24 @@
 // Planar double integrator, docs/models.md: state (px, py, vx, vy), control (ax, ay),
-// explicit Euler p' = p + dt v, v' = v + dt a (no dt^2/2 term).
-#include "tlqr/models/model.hpp"
+// p' = v, v' = a; with explicit Euler p+ = p + dt v, v+ = v + dt a (no dt^2/2 term), with
+// RK4 the exact discretization.
+#include "tlqr/models/ad_model.hpp"
 
 namespace tlqr {
 namespace {
 
-class DoubleIntegrator2dModel final : public Model {
+class DoubleIntegrator2dModel final : public AdModel<DoubleIntegrator2dModel, 4, 2> {
  public:
+  using AdModel::AdModel;
+
   const ModelInfo& info() const override;
 
-  void Step(double dt, const VecRef& x, const VecRef& u,
-            Eigen::Ref<Eigen::VectorXd> next) const override {
-    StepT(dt, x, u, next);
-  }
-  void Jacobians(double dt, const VecRef&, const VecRef&, Eigen::Ref<Eigen::MatrixXd> A,
-                 Eigen::Ref<Eigen::MatrixXd> B) const override {
-    JacobiansT(dt, A, B);
-  }
-  void WeightedHessian(double, const VecRef&, const VecRef&, const VecRef&,
-                       Eigen::Ref<Eigen::MatrixXd> H) const override {
-    H.setZero();
-  }
-  void StepRaw(double dt, const double* x, const double* u, double* next) const override {
-    Eigen::Map<Eigen::Vector4d> n(next);
-    StepT(dt, Eigen::Map<const Eigen::Vector4d>(x), Eigen::Map<const Eigen::Vector2d>(u), n);
-  }
-  void JacobiansRaw(double dt, const double*, const double*, double* A, double* B) const override {
-    Eigen::Map<Eigen::Matrix4d> a(A);
-    Eigen::Map<Eigen::Matrix<double, 4, 2>> b(B);
-    JacobiansT(dt, a, b);
-  }
-  void WeightedHessianRaw(double, const double*, const double*, const double*,
-                          double* H) const override {
-    Eigen::Map<Eigen::Matrix<double, 6, 6>>(H).setZero();
-  }
-
- private:
-  template <class X, class U, class N>
-  static void StepT(double dt, const X& x, const U& u, N& next) {
-    next.template head<2>() = x.template head<2>() + dt * x.template tail<2>();
-    next.template tail<2>() = x.template tail<2>() + dt * u;
-  }
-  template <class MA, class MB>
-  static void JacobiansT(double dt, MA& A, MB& B) {
-    A.setIdentity();
-    A(0, 2) = dt;
-    A(1, 3) = dt;
-    B.setZero();
-    B(2, 0) = dt;
-    B(3, 1) = dt;
+  // x = (px, py, vx, vy), u = (ax, ay).
+  template <class S>
+  void Rate(const S* x, const S* u, S* xdot) const {
+    xdot[0] = x[2];
+    xdot[1] = x[3];
+    xdot[2] = u[0];
+    xdot[3] = u[1];
   }
 };
 
@@ -72,8 +42,9 @@ const ModelInfo& DoubleIntegrator2dModelInfo() {
 
 const ModelInfo& DoubleIntegrator2dModel::info() const { return DoubleIntegrator2dModelInfo(); }
 
-std::unique_ptr<Model> MakeDoubleIntegrator2dModel(const std::map<std::string, double>&) {
-  return std::make_unique<DoubleIntegrator2dModel>();
+std::unique_ptr<Model> MakeDoubleIntegrator2dModel(const std::map<std::string, double>&,
+                                                   Integrator integrator) {
+  return std::make_unique<DoubleIntegrator2dModel>(integrator);
 }
 
 }  // namespace tlqr

@@ -1,7 +1,8 @@
 #pragma once
 /// @file model.hpp
-/// The process model interface (docs/models.md): x_{t+1} = f(x_t, u_t) (Euler with
-/// period dt), its exact Jacobians and second derivatives, and its default bounds.
+/// The process model interface (docs/models.md): x_{t+1} = f(x_t, u_t), the model's
+/// continuous dynamics integrated over the period dt (explicit Euler or RK4), its exact
+/// Jacobians and second derivatives, and its default bounds.
 ///
 /// A Model is immutable after construction (its parameters are fixed) and safe to share
 /// between threads. All evaluation methods write into caller-owned storage and never
@@ -18,6 +19,13 @@
 namespace tlqr {
 
 using VecRef = Eigen::Ref<const Eigen::VectorXd>;
+
+/// How a continuous model x' = f(x, u) becomes the step x_{t+1} (docs/models.md
+/// "Integrators"): explicit Euler x + dt f (the paper's, the default) or classical RK4.
+enum class Integrator { kEuler, kRk4 };
+
+/// "euler" or "rk4".
+const char* IntegratorName(Integrator integrator);
 
 /// Static facts about a model, enough to validate a request against it.
 struct ModelInfo {
@@ -36,6 +44,9 @@ struct ModelInfo {
   /// Indices of the states that are angles in radians (2 pi periodic): the cost can
   /// measure their error on the circle (docs/problem.md "Angle states").
   std::vector<int> angle_states;
+  /// Default state bounds (nx each, +-infinity where unbounded); empty: none. A request's
+  /// bounds.x_min / x_max replace them.
+  Eigen::VectorXd x_min, x_max;
 };
 
 class Model {
@@ -45,6 +56,8 @@ class Model {
   virtual const ModelInfo& info() const = 0;
   int nx() const { return info().nx; }
   int nu() const { return info().nu; }
+  /// The integrator of the step (fixed when the model is made).
+  virtual Integrator integrator() const { return Integrator::kEuler; }
 
   /// next = f(x, u) with period dt. @pre x.size() == nx, u.size() == nu, next.size() == nx.
   virtual void Step(double dt, const VecRef& x, const VecRef& u,
@@ -77,7 +90,8 @@ class Model {
 
 /// Builds a model with the given parameters (missing ones take their defaults).
 /// @throws std::invalid_argument naming the parameter when one is unknown or out of range.
-using ModelFactory = std::unique_ptr<Model> (*)(const std::map<std::string, double>& params);
+using ModelFactory = std::unique_ptr<Model> (*)(const std::map<std::string, double>& params,
+                                                Integrator integrator);
 
 /// Facts about a registered model; nullptr when no model has this name.
 const ModelInfo* FindModelInfo(std::string_view name);
@@ -85,9 +99,10 @@ const ModelInfo* FindModelInfo(std::string_view name);
 /// Names of all registered models, comma separated (for error messages).
 std::string ModelNames();
 
-/// Creates a registered model.
+/// Creates a registered model, stepped with `integrator`.
 /// @throws std::invalid_argument for an unknown name or parameter (message says which).
 std::unique_ptr<Model> MakeModel(std::string_view name,
-                                 const std::map<std::string, double>& params = {});
+                                 const std::map<std::string, double>& params = {},
+                                 Integrator integrator = Integrator::kEuler);
 
 }  // namespace tlqr

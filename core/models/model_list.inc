@@ -3,3 +3,6 @@
 TLQR_MODEL(car, Car)
 TLQR_MODEL(unicycle, Unicycle)
 TLQR_MODEL(double_integrator_2d, DoubleIntegrator2d)
+TLQR_MODEL(bicycle, Bicycle)
+TLQR_MODEL(diff_drive, DiffDrive)
+TLQR_MODEL(car_trailer, CarTrailer)

@@ -6,7 +6,8 @@ namespace tlqr {
 
 #define TLQR_MODEL(name, Type)         \
   const ModelInfo& Type##ModelInfo(); \
-  std::unique_ptr<Model> Make##Type##Model(const std::map<std::string, double>& params);
+  std::unique_ptr<Model> Make##Type##Model(const std::map<std::string, double>& params, \
+                                           Integrator integrator);
 #include "tlqr/models/model_list.inc"
 #undef TLQR_MODEL
 
@@ -47,8 +48,13 @@ std::string ModelNames() {
   return names;
 }
 
+const char* IntegratorName(Integrator integrator) {
+  return integrator == Integrator::kRk4 ? "rk4" : "euler";
+}
+
 std::unique_ptr<Model> MakeModel(std::string_view name,
-                                 const std::map<std::string, double>& params) {
+                                 const std::map<std::string, double>& params,
+                                 Integrator integrator) {
   const Entry* e = Find(name);
   if (!e) {
     throw std::invalid_argument("model: unknown model '" + std::string(name) +
@@ -63,7 +69,7 @@ std::unique_ptr<Model> MakeModel(std::string_view name,
                                   (known.empty() ? "none" : known));
     }
   }
-  return e->make(params);
+  return e->make(params, integrator);
 }
 
 }  // namespace tlqr

@@ -1,7 +1,7 @@
 # The Riccati interior point's three parts (setup and main loop, evaluations and Newton step,
 # line search) are templates on the state and control sizes. Each part is compiled once per
 # size, from a generated one-line wrapper, so that no translation unit takes minutes.
-set(riccati_sizes "3x2|3, 2" "4x2|4, 2" "dyn|Eigen::Dynamic, Eigen::Dynamic")
+set(riccati_sizes "3x2|3, 2" "4x2|4, 2" "5x2|5, 2" "dyn|Eigen::Dynamic, Eigen::Dynamic")
 set(riccati_sources)
 foreach(part riccati_ipm riccati_ipm_eval riccati_linesearch)
   foreach(size IN LISTS riccati_sizes)

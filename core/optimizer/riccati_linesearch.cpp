@@ -304,7 +304,7 @@ bool RiccatiIpm<NX, NU>::Restoration() {
 }
 
 // One size per translation unit: core/optimizer/CMakeLists.txt compiles this file once for
-// each of the sizes the backend is instantiated for (3x2, 4x2, dynamic), so that no
+// each of the sizes the backend is instantiated for (3x2, 4x2, 5x2, dynamic), so that no
 // translation unit takes minutes and the sizes build in parallel.
 #ifndef TLQR_RICCATI_INSTANCE
 #error "compiled through the per-size wrappers of core/optimizer/CMakeLists.txt"

@@ -31,6 +31,7 @@ class RiccatiOptimizer final : public TrajectoryOptimizer {
       nx_ = nx, nu_ = nu;
       if (nx == 3 && nu == 2) ipm_ = std::make_unique<internal::RiccatiIpm<3, 2>>();
       else if (nx == 4 && nu == 2) ipm_ = std::make_unique<internal::RiccatiIpm<4, 2>>();
+      else if (nx == 5 && nu == 2) ipm_ = std::make_unique<internal::RiccatiIpm<5, 2>>();
       else ipm_ = std::make_unique<internal::RiccatiIpm<Eigen::Dynamic, Eigen::Dynamic>>();
     }
     return *ipm_;

@@ -28,6 +28,8 @@ ModelShape ShapeOf(const ModelInfo& info) {
   s.u_min.assign(info.u_min.data(), info.u_min.data() + info.nu);
   s.u_max.assign(info.u_max.data(), info.u_max.data() + info.nu);
   s.angle_states = info.angle_states;
+  s.x_min.assign(info.x_min.data(), info.x_min.data() + info.x_min.size());
+  s.x_max.assign(info.x_max.data(), info.x_max.data() + info.x_max.size());
   return s;
 }
 

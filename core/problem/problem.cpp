@@ -89,7 +89,11 @@ bool PlanningProblem::has_state_bounds() const {
 
 PlanningProblem BuildProblem(const Request& r) {
   PlanningProblem p;
-  p.model = MakeModel(r.model, r.model_params);
+  const std::string integrator = r.integrator.value_or(kIntegratorNames[0]);
+  if (integrator != "euler" && integrator != "rk4")
+    throw std::invalid_argument("integrator must be euler or rk4");
+  p.model = MakeModel(r.model, r.model_params,
+                      integrator == "rk4" ? Integrator::kRk4 : Integrator::kEuler);
   const ModelInfo& info = p.model->info();
   const int nx = info.nx, nu = info.nu;
   p.x0 = ToVector(r.start, nx, "start");
@@ -99,8 +103,8 @@ PlanningProblem BuildProblem(const Request& r) {
   p.dt = r.dt.value_or(info.default_dt);
   p.u_min = VectorOr(r.bounds.u_min, info.u_min);
   p.u_max = VectorOr(r.bounds.u_max, info.u_max);
-  p.x_min = VectorOr(r.bounds.x_min, Eigen::VectorXd::Constant(nx, -kInf));
-  p.x_max = VectorOr(r.bounds.x_max, Eigen::VectorXd::Constant(nx, kInf));
+  p.x_min = VectorOr(r.bounds.x_min, info.x_min.size() ? info.x_min : Eigen::VectorXd::Constant(nx, -kInf));
+  p.x_max = VectorOr(r.bounds.x_max, info.x_max.size() ? info.x_max : Eigen::VectorXd::Constant(nx, kInf));
   p.Q = WeightMatrix(r.weights.Q, nx, 0.0);
   p.R = WeightMatrix(r.weights.R, nu, 1.0);
   p.Qf = WeightMatrix(r.weights.Qf, nx, 100.0);

@@ -27,7 +27,8 @@ struct Range {
 
 // --- Lengths (bytes) of the strings of a request ------------------------------------------
 
-/// model, solver, initial_guess, replan_metric, angle_error and every model_params name.
+/// model, solver, initial_guess, replan_metric, angle_error, integrator and every
+/// model_params name.
 inline constexpr std::size_t kMaxNameLength = 64;
 /// client_id, request_id, target_server (and a server's own id): the wire only.
 inline constexpr std::size_t kMaxIdLength = 128;

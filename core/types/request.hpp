@@ -81,6 +81,8 @@ inline constexpr const char* kSolverNames[] = {"auto", "ipopt", "riccati"};
 inline constexpr const char* kInitialGuessNames[] = {"auto", "zero", "interpolate", "random"};
 inline constexpr const char* kReplanMetricNames[] = {"euclidean", "mahalanobis"};
 inline constexpr const char* kAngleErrorNames[] = {"circular", "plain"};
+/// Request::integrator (docs/models.md "Integrators"); the first is the default.
+inline constexpr const char* kIntegratorNames[] = {"euler", "rk4"};
 /// Request::angle_error when the request leaves it out (docs/problem.md "Angle states").
 inline constexpr const char* kDefaultAngleError = "circular";
 // The limits of every field (kMaxHorizon, kMaxStarts, ...) are in limits.hpp.
@@ -109,6 +111,9 @@ struct Request {
   /// How the cost measures the error of an angle state (the model's angle_states):
   /// "circular" (default) or "plain" (docs/problem.md "Angle states").
   std::optional<std::string> angle_error;
+  /// How the model's continuous dynamics become the step: "euler" (default, the paper's) or
+  /// "rk4" (docs/models.md "Integrators").
+  std::optional<std::string> integrator;
 
   template <class Self, class V>
   static void VisitFields(Self& s, V&& v) {
@@ -133,6 +138,7 @@ struct Request {
     v("noise_eps", s.noise_eps);
     v("max_iterations", s.max_iterations);
     v("angle_error", s.angle_error);
+    v("integrator", s.integrator);
   }
 
   /// Field names that must be present in a JSON request.

@@ -193,6 +193,9 @@ void CheckScalars(Checker& c, const Request& r) {
   list.clear();
   if (r.angle_error && !OneOf(*r.angle_error, kAngleErrorNames, &list))
     c.Fail("angle_error", "unknown angle error " + Quote(*r.angle_error), "use one of " + list);
+  list.clear();
+  if (r.integrator && !OneOf(*r.integrator, kIntegratorNames, &list))
+    c.Fail("integrator", "unknown integrator " + Quote(*r.integrator), "use one of " + list);
   if (r.replan_metric == "mahalanobis") {
     if (!r.noise_eps)
       c.Fail("replan_metric", "mahalanobis needs the predicted covariance",
@@ -244,9 +247,9 @@ void CheckBoundsAndStart(Checker& c, const Request& r, const ModelShape& m) {
   const Numbers u_min = r.bounds.u_min.value_or(m.u_min);
   const Numbers u_max = r.bounds.u_max.value_or(m.u_max);
   if (!CheckBoxes(c, "u_min", "u_max", u_min, u_max, m.nu, false, kMaxAbsControl)) return;
-  if (!r.bounds.x_min && !r.bounds.x_max) return;
-  const Numbers x_min = r.bounds.x_min.value_or(Numbers(m.nx, -INFINITY));
-  const Numbers x_max = r.bounds.x_max.value_or(Numbers(m.nx, INFINITY));
+  if (!r.bounds.x_min && !r.bounds.x_max && m.x_min.empty() && m.x_max.empty()) return;
+  const Numbers x_min = r.bounds.x_min.value_or(m.x_min.empty() ? Numbers(m.nx, -INFINITY) : m.x_min);
+  const Numbers x_max = r.bounds.x_max.value_or(m.x_max.empty() ? Numbers(m.nx, INFINITY) : m.x_max);
   if (!CheckBoxes(c, "x_min", "x_max", x_min, x_max, m.nx, true, kMaxAbsState)) return;
   // A start or goal of the wrong size was already reported (Validate checks them first);
   // its entries are only read when it has nx of them.
@@ -311,6 +314,7 @@ void CheckNameLengths(Checker& c, const Request& r) {
   length("initial_guess", r.initial_guess);
   if (r.replan_metric) length("replan_metric", *r.replan_metric);
   if (r.angle_error) length("angle_error", *r.angle_error);
+  if (r.integrator) length("integrator", *r.integrator);
 }
 
 bool AllFinite(const double* data, Eigen::Index n) {

@@ -20,6 +20,8 @@ struct ModelShape {
   bool planar_position = true;  ///< obstacles allowed (px, py are states 0 and 1)
   /// The model's default control bounds (used when the request gives none).
   Numbers u_min, u_max;
+  /// The model's default state bounds (nx each; empty: none).
+  Numbers x_min, x_max;
   /// Indices of the states that are angles (the model's angle_states).
   std::vector<int> angle_states;
 };

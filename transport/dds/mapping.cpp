@@ -119,6 +119,8 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   SetOpt(s.has_max_iterations, s.max_iterations, r.max_iterations);
   s.target_server = const_cast<char*>("");
   s.target_epoch = 0;
+  s.integrator = const_cast<char*>("");
+  SetOpt(s.has_integrator, s.integrator, r.integrator, [](const std::string& m) { return Str(m); });
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -161,6 +163,7 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   }
   r.noise_eps = GetOpt<double>(s.has_noise_eps, s.noise_eps, same);
   r.max_iterations = GetOpt<int>(s.has_max_iterations, s.max_iterations, [](int32_t x) { return int{x}; });
+  r.integrator = GetOpt<std::string>(s.has_integrator, s.integrator, Text);
   return r;
 }
 
@@ -182,6 +185,7 @@ std::string WireError(const tlqr_idl_PlanRequest& s) {
   std::vector<std::pair<const char*, const char*>> names{
       {"model", s.model}, {"solver", s.solver}, {"initial_guess", s.initial_guess}};
   if (s.has_replan_metric) names.emplace_back("replan_metric", s.replan_metric);
+  if (s.has_integrator) names.emplace_back("integrator", s.integrator);
   for (auto [field, text] : names) {
     if (std::string e = LengthError(field, Length(text), kMaxNameLength); !e.empty()) return e;
   }
