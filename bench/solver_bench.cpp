@@ -24,7 +24,7 @@
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/runtime/heap.hpp"
-#include "hand_car_model.hpp"
+#include "ad_car_model.hpp"
 #include "rng.hpp"
 #include "scenarios.hpp"
 
@@ -143,9 +143,9 @@ double DerivativeNs(const tlqr::Model& m) {
 // automatically differentiated derivatives, solve by solve interleaved (same moments of
 // load), on one backend: median solve times, iterations, costs.
 void CarRows(tlqr::TrajectoryOptimizer& opt, int K, int repeats) {
+  tlqr::PlanningProblem hand = CarProblem(K, {-1.5, 0.5, 0.0});  // the library's car
   tlqr::PlanningProblem ad = CarProblem(K, {-1.5, 0.5, 0.0});
-  tlqr::PlanningProblem hand = CarProblem(K, {-1.5, 0.5, 0.0});
-  hand.model = std::make_shared<tlqr::bench::HandCarModel>(0.5);
+  ad.model = std::make_shared<tlqr::bench::AdCarModel>(0.5);
   const tlqr::InitialGuess zero = tlqr::MakeGuess(ad, "zero");
   std::vector<double> th, ta;
   tlqr::SolveResult rh, ra;
@@ -191,11 +191,11 @@ void VehicleRow(tlqr::TrajectoryOptimizer& opt, const char* model, int nx, const
 void ModelRows(bool quick) {
   auto riccati = tlqr::MakeRiccatiOptimizer();
   auto ipopt = tlqr::MakeIpoptOptimizer();
-  const tlqr::bench::HandCarModel hand(0.5);
-  const auto ad = tlqr::MakeModel("car");
+  const auto hand = tlqr::MakeModel("car");  // Euler: hand-written derivatives
+  const tlqr::bench::AdCarModel ad(0.5);
   const auto ad_rk4 = tlqr::MakeModel("car", {}, tlqr::Integrator::kRk4);
   for (int rep = 0; rep < 3; ++rep) {  // interleaved
-    const double h = DerivativeNs(hand), a = DerivativeNs(*ad), a4 = DerivativeNs(*ad_rk4);
+    const double h = DerivativeNs(*hand), a = DerivativeNs(ad), a4 = DerivativeNs(*ad_rk4);
     std::printf("car DerivativesRaw per call: hand %.1f ns, AD %.1f ns (%.2fx), AD rk4 %.1f ns\n", h, a,
                 a / h, a4);
   }
@@ -213,8 +213,9 @@ void ModelRows(bool quick) {
   for (int K : {20, 1000}) {
     for (auto [model, nx] : {std::pair{"car", 3}, {"bicycle", 5}, {"diff_drive", 5}, {"car_trailer", 4}}) {
       for (const char* integrator : {"euler", "rk4"}) {
-        VehicleRow(*riccati, model, nx, integrator, K, K >= 1000 ? 5 : (quick ? 5 : 21));
-        VehicleRow(*ipopt, model, nx, integrator, K, K >= 1000 ? 1 : (quick ? 3 : 5));
+        VehicleRow(*riccati, model, nx, integrator, K, K >= 1000 ? 3 : (quick ? 5 : 21));
+        // Ipopt at K = 1000 takes from seconds to a minute per solve here: K = 20 only.
+        if (K < 1000) VehicleRow(*ipopt, model, nx, integrator, K, quick ? 3 : 5);
       }
     }
   }
