@@ -73,6 +73,17 @@ TEST(RequestJson, AngleErrorIsReadWrittenAndLeftOutWhenAbsent) {
             std::string::npos);
 }
 
+TEST(RequestJson, IntegratorIsReadWrittenAndLeftOutWhenAbsent) {
+  const char* base = R"({"model":"car","start":[0,0,0],"goal":[1,1,0],"horizon":5)";
+  EXPECT_FALSE(ParseRequest(std::string(base) + "}").integrator.has_value());
+  const Request r = ParseRequest(std::string(base) + R"(,"integrator":"rk4"})");
+  ASSERT_TRUE(r.integrator.has_value());
+  EXPECT_EQ(*r.integrator, "rk4");
+  EXPECT_EQ(ParseRequest(RequestToJson(r)).integrator, r.integrator);
+  EXPECT_NE(ErrorOf(std::string(base) + R"(,"integrator":4})").find("integrator: must be a string"),
+            std::string::npos);
+}
+
 TEST(RequestJson, UnknownFieldsAreErrorsNamingThePath) {
   EXPECT_NE(ErrorOf(R"({"model":"car","start":[0,0,0],"goal":[1,1,0],"horizon":5,"hoizon":5})")
                 .find("hoizon: unknown field"),

@@ -38,6 +38,7 @@ Request FullRequest() {
                            NumberRows{{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}};
   r.noise_eps = 0.05;
   r.max_iterations = 77;
+  r.integrator = "rk4";
   return r;
 }
 
@@ -78,6 +79,7 @@ void ExpectSameRequest(const Request& a, const Request& b) {
   }
   EXPECT_EQ(a.noise_eps, b.noise_eps);
   EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.integrator, b.integrator);
 }
 
 TEST(Mapping, RequestWithEveryFieldRoundTrips) {
@@ -100,6 +102,7 @@ TEST(Mapping, UnsetOptionalsStayUnsetAndEmptySequencesStayEmpty) {
   ExpectSameRequest(r, out.request);
   EXPECT_FALSE(out.request.dt.has_value());
   EXPECT_FALSE(out.request.warm_start.has_value());
+  EXPECT_FALSE(out.request.integrator.has_value());
   ASSERT_TRUE(out.request.bounds.u_max.has_value());
   EXPECT_TRUE(out.request.bounds.u_max->empty());
   EXPECT_FALSE(out.request.bounds.u_min.has_value());
