@@ -188,6 +188,7 @@ TEST(DocsCoverage, EveryNamedRequestValueHasARowInRequestMd) {
   for (const char* v : kSolverNames) values.insert(v);
   for (const char* v : kInitialGuessNames) values.insert(v);
   for (const char* v : kReplanMetricNames) values.insert(v);
+  for (const char* v : kIntegratorNames) values.insert(v);
   const std::string missing = Missing(values, RowNames(ReadDoc("request.md")));
   EXPECT_EQ(missing, "") << "docs/request.md has no table row for the value " << missing;
 }
