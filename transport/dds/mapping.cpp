@@ -120,6 +120,8 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   s.target_server = const_cast<char*>("");
   s.target_epoch = 0;
   SetOpt(s.has_search_ms, s.search_ms, r.search_ms);
+  s.integrator = const_cast<char*>("");
+  SetOpt(s.has_integrator, s.integrator, r.integrator, [](const std::string& m) { return Str(m); });
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -163,6 +165,7 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   r.noise_eps = GetOpt<double>(s.has_noise_eps, s.noise_eps, same);
   r.max_iterations = GetOpt<int>(s.has_max_iterations, s.max_iterations, [](int32_t x) { return int{x}; });
   r.search_ms = GetOpt<double>(s.has_search_ms, s.search_ms, same);
+  r.integrator = GetOpt<std::string>(s.has_integrator, s.integrator, Text);
   return r;
 }
 
@@ -184,6 +187,7 @@ std::string WireError(const tlqr_idl_PlanRequest& s) {
   std::vector<std::pair<const char*, const char*>> names{
       {"model", s.model}, {"solver", s.solver}, {"initial_guess", s.initial_guess}};
   if (s.has_replan_metric) names.emplace_back("replan_metric", s.replan_metric);
+  if (s.has_integrator) names.emplace_back("integrator", s.integrator);
   for (auto [field, text] : names) {
     if (std::string e = LengthError(field, Length(text), kMaxNameLength); !e.empty()) return e;
   }
