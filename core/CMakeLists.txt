@@ -3,6 +3,7 @@
 # folder, each linking only the layers below it (docs/development.md).
 add_subdirectory(types)      # tlqr_types:     request, plan, status, Validate (Eigen only)
 add_subdirectory(models)     # tlqr_models:    process models behind one interface
+add_subdirectory(expr)       # tlqr_expr:      models defined in the request (GiNaC)
 add_subdirectory(problem)    # tlqr_problem:   the planning problem: model + cost + constraints
 add_subdirectory(optimizer)  # tlqr_optimizer: initial guesses, Ipopt and Riccati backends
 add_subdirectory(lqr)        # tlqr_lqr:       TV-LQR gains, predicted tracking tube

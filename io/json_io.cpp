@@ -412,7 +412,8 @@ Request ParseRequest(std::string_view text) {
   const json j = ParseUnique(text);
   if (!j.is_object()) throw JsonError("request: must be a JSON object");
   for (const char* field : Request::kRequired)
-    if (!j.contains(field)) Fail(field, "is required");
+    if (!j.contains(field) && !(std::string_view(field) == "model" && j.contains("model_definition")))
+      Fail(field, "is required");
   Request r;
   Read(j, r, "");
   // The length limits of the strings (limits.hpp), with the validator's messages.

@@ -37,6 +37,9 @@ tlqr_add_gtest(planner_test
   SOURCES core/planner/planner_test.cpp
           core/planner/vehicles_test.cpp
   LIBS tlqr_core tlqr_json)
+tlqr_add_gtest(expr_test
+  SOURCES core/expr/expression_model_test.cpp
+  LIBS tlqr_core tlqr_expr tlqr_json)
 tlqr_add_gtest(sim_test
   SOURCES core/sim/simulator_test.cpp
   LIBS tlqr_core)

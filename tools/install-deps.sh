@@ -18,6 +18,7 @@ build_packages=(
   coinor-libipopt-dev liblapack-dev libblas-dev libeigen3-dev   # ipopt.pc links -llapack -lblas
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
+  libginac-dev   # models defined in the request: parsing and exact derivatives
 )
 # What the programs run at run time besides their shared libraries: gnuplot with its
 # pngcairo terminal draws `tlqr_client run --plot`, `tlqr_client plot` and the evaluation

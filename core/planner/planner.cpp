@@ -1,3 +1,4 @@
+#include "tlqr/expr/expression_model.hpp"
 #include "tlqr/planner/planner.hpp"
 
 #include <algorithm>
@@ -43,9 +44,44 @@ int internal::SolverThreadsFor(int configured) {
   return std::clamp(hw, 1, kMaxSolverThreads);
 }
 
+// A request with model_definition (docs/models.md "Models defined in the request").
+static StatusMessage ValidateDefinedModel(const Request& request) {
+  if (StatusMessage names = CheckNames(request); !names.ok()) return names;
+  if (!request.model.empty())
+    return {Status::kInvalidRequest, "model: give either model or model_definition, not both; "
+                                     "leave model out"};
+  if (!request.model_params.empty())
+    return {Status::kInvalidRequest, "model_params: a defined model takes its values from "
+                                     "model_definition.parameters; leave model_params out"};
+  const std::string integrator = request.integrator.value_or(kIntegratorNames[0]);
+  if (integrator != "euler" && integrator != "rk4")
+    return {Status::kInvalidRequest, "integrator: must be euler or rk4"};
+  std::shared_ptr<const Model> model;
+  try {
+    model = MakeExpressionModel(*request.model_definition,
+                                integrator == "rk4" ? Integrator::kRk4 : Integrator::kEuler);
+  } catch (const std::invalid_argument& e) {
+    return {Status::kInvalidRequest, e.what()};
+  }
+  const ModelInfo& info = model->info();
+  if (!request.dt && !request.model_definition->dt)
+    return {Status::kInvalidRequest, "dt: a defined model has no default period; give dt or "
+                                     "model_definition.dt"};
+  if (StatusMessage shape = Validate(request, ShapeOf(info)); !shape.ok()) return shape;
+  // Finite at the start: the start state, each control at 0 or its bound nearest to 0.
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(info.nu);
+  for (int i = 0; i < info.nu; ++i) u(i) = std::clamp(0.0, info.u_min(i), info.u_max(i));
+  const double dt = request.dt.value_or(info.default_dt);
+  const std::string bad = NonFiniteAt(*model, *request.model_definition, dt,
+                                      request.start.data(), u.data());
+  if (!bad.empty()) return {Status::kInvalidRequest, bad};
+  return {};
+}
+
 StatusMessage ValidateRequest(const Request& request) {
   // Lengths first: every later message may quote a name (bounded by Quote() anyway).
   if (StatusMessage names = CheckNames(request); !names.ok()) return names;
+  if (request.model_definition) return ValidateDefinedModel(request);
   const ModelInfo* info = FindModelInfo(request.model);
   if (!info) {
     return {Status::kInvalidRequest, "model: unknown model " + Quote(request.model) +
@@ -362,7 +398,7 @@ Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
   Plan plan;
   plan.status = chosen.status;
   plan.message = chosen.message;
-  plan.model = request.model;
+  plan.model = request.model_definition ? std::string("model_definition") : request.model;
   plan.nx = problem.nx();
   plan.nu = problem.nu();
   plan.horizon = problem.K;

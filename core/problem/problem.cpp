@@ -1,3 +1,4 @@
+#include "tlqr/expr/expression_model.hpp"
 #include "tlqr/problem/problem.hpp"
 
 #include <algorithm>
@@ -92,8 +93,11 @@ PlanningProblem BuildProblem(const Request& r) {
   const std::string integrator = r.integrator.value_or(kIntegratorNames[0]);
   if (integrator != "euler" && integrator != "rk4")
     throw std::invalid_argument("integrator must be euler or rk4");
-  p.model = MakeModel(r.model, r.model_params,
-                      integrator == "rk4" ? Integrator::kRk4 : Integrator::kEuler);
+  const Integrator kind = integrator == "rk4" ? Integrator::kRk4 : Integrator::kEuler;
+  if (r.model_definition)
+    p.model = MakeExpressionModel(*r.model_definition, kind);
+  else
+    p.model = MakeModel(r.model, r.model_params, kind);
   const ModelInfo& info = p.model->info();
   const int nx = info.nx, nu = info.nu;
   p.x0 = ToVector(r.start, nx, "start");

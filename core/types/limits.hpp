@@ -37,6 +37,17 @@ inline constexpr std::size_t kMaxModelParams = 16;
 
 // --- Counts ---------------------------------------------------------------------------
 
+/// A model defined in the request (docs/models.md "Models defined in the request"): at most
+/// this many states, controls and parameters, characters per expression and tokens
+/// (numbers, names, operators) per expression; after differentiation the compiled
+/// evaluation (step, first and second derivatives, common terms shared) has at most
+/// kMaxCompiledNodes operations.
+inline constexpr int kMaxDefinedStates = 16;
+inline constexpr int kMaxDefinedControls = 8;
+inline constexpr int kMaxDefinedParameters = 32;
+inline constexpr std::size_t kMaxExpressionLength = 2000;
+inline constexpr int kMaxExpressionNodes = 400;
+inline constexpr int kMaxCompiledNodes = 200000;
 /// Largest horizon a request may ask for (memory and time stay bounded).
 inline constexpr int kMaxHorizon = 5000;
 /// Largest number of initial guesses a request may ask for.

@@ -87,6 +87,38 @@ inline constexpr const char* kIntegratorNames[] = {"euler", "rk4"};
 inline constexpr const char* kDefaultAngleError = "circular";
 // The limits of every field (kMaxHorizon, kMaxStarts, ...) are in limits.hpp.
 
+/// A model written in the request instead of named (docs/models.md "Models defined in the
+/// request"): names, bounds, parameter values and one math expression per state, either the
+/// next state ("time": "discrete") or its rate ("continuous", stepped by Request::integrator).
+struct ModelDefinition {
+  std::vector<std::string> states;            ///< nx names
+  std::vector<std::string> controls;          ///< nu names
+  std::map<std::string, double> parameters;   ///< name -> value, usable in the dynamics
+  std::vector<std::string> dynamics;          ///< nx expressions, in the order of states
+  std::string time;                           ///< "discrete" or "continuous"
+  std::optional<double> dt;                   ///< the model's default period (s)
+  Numbers u_min, u_max;                       ///< nu numbers each
+  std::optional<Numbers> x_min, x_max;        ///< nx numbers each; default: unbounded
+  std::vector<std::string> angles;            ///< names of the angle states (radians)
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("states", s.states);
+    v("controls", s.controls);
+    v("parameters", s.parameters);
+    v("dynamics", s.dynamics);
+    v("time", s.time);
+    v("dt", s.dt);
+    v("u_min", s.u_min);
+    v("u_max", s.u_max);
+    v("x_min", s.x_min);
+    v("x_max", s.x_max);
+    v("angles", s.angles);
+  }
+};
+/// ModelDefinition::time values.
+inline constexpr const char* kModelTimeNames[] = {"discrete", "continuous"};
+
 struct Request {
   std::string model;                           ///< required: "car", "unicycle", ...
   std::map<std::string, double> model_params;  ///< e.g. {"wheelbase": 0.5}
@@ -117,6 +149,8 @@ struct Request {
   /// How the model's continuous dynamics become the step: "euler" (default, the paper's) or
   /// "rk4" (docs/models.md "Integrators").
   std::optional<std::string> integrator;
+  /// The model written out instead of named (then `model` is left out).
+  std::optional<ModelDefinition> model_definition;
 
   template <class Self, class V>
   static void VisitFields(Self& s, V&& v) {
@@ -143,6 +177,7 @@ struct Request {
     v("max_iterations", s.max_iterations);
     v("angle_error", s.angle_error);
     v("integrator", s.integrator);
+    v("model_definition", s.model_definition);
   }
 
   /// Field names that must be present in a JSON request.
