@@ -93,7 +93,10 @@ class Checker {
     if (error_.empty() && Accept('^')) {
       Node();
       if (Accept('+') || Accept('-')) Node();
-      Power(depth + 1);
+      Primary(depth + 1);
+      Skip();
+      if (error_.empty() && pos_ < s_.size() && s_[pos_] == '^')
+        Error("a second '^' in a row", "use parentheses: a^(b^c) or (a^b)^c");
     }
   }
   void Primary(int depth) {

@@ -4,7 +4,7 @@
 /// parses it, so that every mistake is reported with its position:
 ///   expr    := ['+'|'-'] term { ('+'|'-') term }
 ///   term    := power { ('*'|'/') power }
-///   power   := primary [ '^' ['+'|'-'] power ]
+///   power   := primary [ '^' ['+'|'-'] primary ]   (a^b^c needs parentheses)
 ///   primary := number | name | function '(' expr { ',' expr } ')' | '(' expr ')'
 /// with the functions sin cos tan exp log sqrt abs (one argument), atan2 min max (two).
 

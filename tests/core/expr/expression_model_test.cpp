@@ -255,6 +255,7 @@ TEST(DefinedModelErrors, Syntax) {
   EXPECT_HAS(ErrorOfDynamics(0, ""), "the expression is empty at position 1");
   EXPECT_HAS(ErrorOfDynamics(0, "L(v)"), "'L' is not a function at position 1");
   EXPECT_HAS(ErrorOfDynamics(0, "1e+"), "incomplete exponent at position 1");
+  EXPECT_HAS(ErrorOfDynamics(0, "v^2^3"), "a second '^' in a row at position 4");
 }
 
 TEST(DefinedModelErrors, NotFiniteAtTheStart) {
