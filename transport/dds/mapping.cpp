@@ -70,6 +70,57 @@ NumberRows CopyRows(const tlqr_idl_DoubleRows& seq) {
   return rows;
 }
 
+tlqr_idl_Strings StringsView(const std::vector<std::string>& v, SampleStorage& storage) {
+  std::vector<char*> items;
+  for (const auto& text : v) items.push_back(Str(text));
+  tlqr_idl_Strings seq{};
+  seq._maximum = seq._length = static_cast<uint32_t>(items.size());
+  seq._buffer = storage.Keep(std::move(items));
+  seq._release = false;
+  return seq;
+}
+
+std::vector<std::string> CopyStrings(const tlqr_idl_Strings& seq) {
+  std::vector<std::string> v;
+  for (uint32_t i = 0; i < seq._length; ++i) v.push_back(Text(seq._buffer[i]));
+  return v;
+}
+
+void FillDefinition(tlqr_idl_ModelDefinition& s, const ModelDefinition& d, SampleStorage& storage) {
+  s.states = StringsView(d.states, storage);
+  s.controls = StringsView(d.controls, storage);
+  std::vector<tlqr_idl_ModelParam> params;
+  for (const auto& [name, value] : d.parameters) params.push_back({Str(name), value});
+  s.parameters._maximum = s.parameters._length = static_cast<uint32_t>(params.size());
+  s.parameters._buffer = storage.Keep(std::move(params));
+  s.dynamics = StringsView(d.dynamics, storage);
+  s.time = Str(d.time);
+  SetOpt(s.has_dt, s.dt, d.dt);
+  s.u_min = View(d.u_min);
+  s.u_max = View(d.u_max);
+  auto view = [](const Numbers& v) { return View(v); };
+  SetOpt(s.has_x_min, s.x_min, d.x_min, view);
+  SetOpt(s.has_x_max, s.x_max, d.x_max, view);
+  s.angles = StringsView(d.angles, storage);
+}
+
+ModelDefinition ToDefinition(const tlqr_idl_ModelDefinition& s) {
+  ModelDefinition d;
+  d.states = CopyStrings(s.states);
+  d.controls = CopyStrings(s.controls);
+  for (uint32_t i = 0; i < s.parameters._length; ++i)
+    d.parameters[Text(s.parameters._buffer[i].name)] = s.parameters._buffer[i].value;
+  d.dynamics = CopyStrings(s.dynamics);
+  d.time = Text(s.time);
+  d.dt = GetOpt<double>(s.has_dt, s.dt, [](double x) { return x; });
+  d.u_min = Copy(s.u_min);
+  d.u_max = Copy(s.u_max);
+  d.x_min = GetOpt<Numbers>(s.has_x_min, s.x_min, Copy);
+  d.x_max = GetOpt<Numbers>(s.has_x_max, s.x_max, Copy);
+  d.angles = CopyStrings(s.angles);
+  return d;
+}
+
 void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
                  const std::string& request_id, const Request& r, SampleStorage& storage) {
   s.client_id = Str(client_id);
@@ -122,6 +173,9 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   SetOpt(s.has_search_ms, s.search_ms, r.search_ms);
   s.integrator = const_cast<char*>("");
   SetOpt(s.has_integrator, s.integrator, r.integrator, [](const std::string& m) { return Str(m); });
+  s.model_definition.time = const_cast<char*>("");
+  s.has_model_definition = r.model_definition.has_value();
+  if (s.has_model_definition) FillDefinition(s.model_definition, *r.model_definition, storage);
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -166,6 +220,7 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   r.max_iterations = GetOpt<int>(s.has_max_iterations, s.max_iterations, [](int32_t x) { return int{x}; });
   r.search_ms = GetOpt<double>(s.has_search_ms, s.search_ms, same);
   r.integrator = GetOpt<std::string>(s.has_integrator, s.integrator, Text);
+  if (s.has_model_definition) r.model_definition = ToDefinition(s.model_definition);
   return r;
 }
 
@@ -455,6 +510,8 @@ T* SampleStorage::Keep(std::vector<T> items) {
     return params_.emplace_back(std::move(items)).data();
   } else if constexpr (std::is_same_v<T, tlqr_idl_Obstacle>) {
     return obstacles_.emplace_back(std::move(items)).data();
+  } else if constexpr (std::is_same_v<T, char*>) {
+    return strings_.emplace_back(std::move(items)).data();
   } else {
     return numbers_.emplace_back(std::move(items)).data();
   }

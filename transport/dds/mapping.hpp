@@ -26,6 +26,7 @@ class SampleStorage {
   std::deque<std::vector<tlqr_idl_ModelParam>> params_;
   std::deque<std::vector<tlqr_idl_Obstacle>> obstacles_;
   std::deque<std::vector<double>> numbers_;
+  std::deque<std::vector<char*>> strings_;
 };
 
 class RequestSample {

@@ -41,6 +41,18 @@ Request FullRequest() {
   r.max_iterations = 77;
   r.search_ms = 12.5;
   r.integrator = "rk4";
+  ModelDefinition d;
+  d.states = {"px", "py", "theta"};
+  d.controls = {"v", "phi"};
+  d.parameters = {{"L", 0.5}, {"k", -2}};
+  d.dynamics = {"v*cos(theta)", "v*sin(theta)", "v*tan(phi)/L"};
+  d.time = "continuous";
+  d.dt = 0.7;
+  d.u_min = {-0.6, -1.5};
+  d.u_max = {0.6, 1.5};
+  d.x_max = Numbers{1, 2, 3};
+  d.angles = {"theta"};
+  r.model_definition = d;
   return r;
 }
 
@@ -83,6 +95,21 @@ void ExpectSameRequest(const Request& a, const Request& b) {
   EXPECT_EQ(a.max_iterations, b.max_iterations);
   EXPECT_EQ(a.search_ms, b.search_ms);
   EXPECT_EQ(a.integrator, b.integrator);
+  ASSERT_EQ(a.model_definition.has_value(), b.model_definition.has_value());
+  if (a.model_definition) {
+    const ModelDefinition &x = *a.model_definition, &y = *b.model_definition;
+    EXPECT_EQ(x.states, y.states);
+    EXPECT_EQ(x.controls, y.controls);
+    EXPECT_EQ(x.parameters, y.parameters);
+    EXPECT_EQ(x.dynamics, y.dynamics);
+    EXPECT_EQ(x.time, y.time);
+    EXPECT_EQ(x.dt, y.dt);
+    EXPECT_EQ(x.u_min, y.u_min);
+    EXPECT_EQ(x.u_max, y.u_max);
+    EXPECT_EQ(x.x_min, y.x_min);
+    EXPECT_EQ(x.x_max, y.x_max);
+    EXPECT_EQ(x.angles, y.angles);
+  }
 }
 
 TEST(Mapping, RequestWithEveryFieldRoundTrips) {
@@ -106,6 +133,7 @@ TEST(Mapping, UnsetOptionalsStayUnsetAndEmptySequencesStayEmpty) {
   EXPECT_FALSE(out.request.dt.has_value());
   EXPECT_FALSE(out.request.warm_start.has_value());
   EXPECT_FALSE(out.request.integrator.has_value());
+  EXPECT_FALSE(out.request.model_definition.has_value());
   ASSERT_TRUE(out.request.bounds.u_max.has_value());
   EXPECT_TRUE(out.request.bounds.u_max->empty());
   EXPECT_FALSE(out.request.bounds.u_min.has_value());
