@@ -18,6 +18,13 @@ int FunctionArity(const std::string& name) {
 
 namespace {
 
+// One character for a message: itself when printable, else its code.
+std::string Shown(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u >= 0x20 && u < 0x7f) return "'" + std::string(1, c) + "'";
+  return "character code " + std::to_string(u);
+}
+
 // A recursive-descent recognizer of the grammar of the header; it builds nothing.
 class Checker {
  public:
@@ -32,7 +39,7 @@ class Checker {
       if (s_[pos_] == ')')
         Error("unmatched ')'", "remove it or open a '(' before it");
       else
-        Error("unexpected '" + std::string(1, s_[pos_]) + "'",
+        Error("unexpected " + Shown(s_[pos_]),
               "put an operator (+ - * / ^) between two operands");
     }
     nodes = nodes_;
@@ -116,7 +123,7 @@ class Checker {
       }
       return;
     }
-    Error("unexpected '" + std::string(1, c) + "'", "expected a number, a name or '('");
+    Error("unexpected " + Shown(c), "expected a number, a name or '('");
   }
   void Number() {
     const std::size_t start = pos_;

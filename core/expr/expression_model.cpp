@@ -20,8 +20,21 @@ namespace {
 
 std::atomic<long> g_compilations{0};
 
+// A malformed definition; anything else GiNaC throws is turned into one (Compile).
+struct DefinitionError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
 [[noreturn]] void Fail(const std::string& field, const std::string& what) {
-  throw std::invalid_argument("model_definition." + field + ": " + what);
+  throw DefinitionError("model_definition." + field + ": " + what);
+}
+
+// The first line of a GiNaC message, short.
+std::string Reason(const std::exception& e) {
+  std::string s = e.what();
+  s = s.substr(0, s.find('\n'));
+  if (s.rfind("GiNaC: ", 0) == 0) s = s.substr(7);
+  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
 }
 
 // ---- The evaluation tape: one operation per distinct subexpression, in order. ----
@@ -330,8 +343,12 @@ class ExpressionModel final : public Model {
   std::vector<HessianTerm> hess_;
 };
 
-std::string Quoted(const std::string& s) {
-  return "'" + (s.size() > 60 ? s.substr(0, 57) + "..." : s) + "'";
+// `s` in single quotes for a message: at most 60 characters, control and non-ASCII bytes as '?'.
+std::string Quoted(const std::string& text) {
+  std::string s = text.size() > 60 ? text.substr(0, 57) + "..." : text;
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  return "'" + s + "'";
 }
 
 void CheckNames(const std::string& field, const std::vector<std::string>& names, int max,
@@ -397,7 +414,20 @@ std::string Key(const ModelDefinition& d, Integrator integrator) {
   return k;
 }
 
+std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator integrator);
+
 std::shared_ptr<const Model> Compile(const ModelDefinition& d, Integrator integrator) {
+  try {
+    return CompileChecked(d, integrator);
+  } catch (const DefinitionError&) {
+    throw;
+  } catch (const std::exception& e) {  // from GiNaC while stepping or differentiating
+    Fail("dynamics", "could not be differentiated (" + Reason(e) +
+                         "); write expressions defined everywhere they are used");
+  }
+}
+
+std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator integrator) {
   std::set<std::string> symbols;
   CheckNames("states", d.states, kMaxDefinedStates, symbols);
   CheckNames("controls", d.controls, kMaxDefinedControls, symbols);
@@ -464,8 +494,10 @@ std::shared_ptr<const Model> Compile(const ModelDefinition& d, Integrator integr
     try {
       f[i] = reader(text);
     } catch (const std::exception& e) {
+      // The grammar holds, so this is a value GiNaC refuses, e.g. 1/0 or log(0).
       Fail(field + " (" + d.states[i] + ") " + Quoted(text),
-           "could not be read at position 1; check the expression");
+           "is not defined (" + Reason(e) + ") at position 1; write an expression defined "
+           "everywhere it is used");
     }
   }
 
@@ -494,13 +526,9 @@ std::shared_ptr<const Model> Compile(const ModelDefinition& d, Integrator integr
 
   const std::size_t nz = nx + nu;
   std::vector<GiNaC::ex> jac(nx * nz);  // column-major: (i, j) at i + nx * j
-  try {
-    for (std::size_t j = 0; j < nz; ++j)
-      for (std::size_t i = 0; i < nx; ++i)
-        jac[i + nx * j] = step[i].diff(GiNaC::ex_to<GiNaC::symbol>(inputs[j]));
-  } catch (const std::exception& e) {
-    Fail("dynamics", std::string("could not be differentiated: ") + e.what());
-  }
+  for (std::size_t j = 0; j < nz; ++j)
+    for (std::size_t i = 0; i < nx; ++i)
+      jac[i + nx * j] = step[i].diff(GiNaC::ex_to<GiNaC::symbol>(inputs[j]));
 
   TapeBuilder step_tape(inputs), jac_tape(inputs), deriv_tape(inputs);
   for (const auto& s : step) step_tape.Output(s);

@@ -10,6 +10,9 @@ if(TLQR_FUZZ_BUILD)
   add_executable(fuzz_request fuzz_request.cpp)
   target_link_libraries(fuzz_request PRIVATE tlqr_json tlqr_core)
   target_link_options(fuzz_request PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_executable(fuzz_expression fuzz_expression.cpp)
+  target_link_libraries(fuzz_expression PRIVATE tlqr_expr)
+  target_link_options(fuzz_expression PRIVATE -fsanitize=fuzzer,address,undefined)
   return()
 endif()
 
@@ -35,7 +38,7 @@ ExternalProject_Add(tlqr_fuzz_build
              -DCMAKE_BUILD_TYPE=RelWithDebInfo
              -DCMAKE_C_FLAGS=${fuzz_flags} -DCMAKE_CXX_FLAGS=${fuzz_flags}
              -DTLQR_FUZZ_BUILD=ON -DTLQR_BUILD_BENCH=OFF -DTLQR_BUILD_TESTS=ON
-  BUILD_COMMAND ${CMAKE_COMMAND} --build ${fuzz_bin} --target fuzz_request
+  BUILD_COMMAND ${CMAKE_COMMAND} --build ${fuzz_bin} --target fuzz_request fuzz_expression
   INSTALL_COMMAND ""
   BUILD_ALWAYS ON
   USES_TERMINAL_BUILD ON)
@@ -46,4 +49,11 @@ add_test(NAME fuzz.request
           ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/json.dict
           ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run)
 set_tests_properties(fuzz.request PROPERTIES
+  LABELS "reliability;fuzz;slow" TIMEOUT 300)
+# The expressions of a model defined in the request (docs/models.md).
+add_test(NAME fuzz.expression
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fuzz_bin}/tests/fuzz/fuzz_expression
+          ${CMAKE_CURRENT_SOURCE_DIR}/expression_corpus ${CMAKE_CURRENT_SOURCE_DIR}/expression.dict
+          ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run_expression)
+set_tests_properties(fuzz.expression PROPERTIES
   LABELS "reliability;fuzz;slow" TIMEOUT 300)
