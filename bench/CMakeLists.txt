@@ -18,7 +18,7 @@ target_link_libraries(core_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
 # Both trajectory-optimizer backends: cold / warm solve time and iterations vs K, TV-LQR
 # gains vs K, peak RSS.
 add_executable(solver_bench solver_bench.cpp)
-target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
+target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_expr tlqr_warnings)
 target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
                            ${CMAKE_CURRENT_SOURCE_DIR})
 

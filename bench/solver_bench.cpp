@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "tlqr/expr/expression_model.hpp"
 #include "tlqr/lqr/tvlqr.hpp"
 #include "tlqr/optimizer/initial_guess.hpp"
 #include "tlqr/problem/problem.hpp"
@@ -221,10 +222,69 @@ void ModelRows(bool quick) {
   }
 }
 
+// The paper car defined in the request (docs/models.md "Models defined in the request")
+// against the built-in car: compile and cache times, derivatives per call, and solves of the
+// paper start/goal (dt = 14 / K, zero guess) interleaved solve by solve on both backends.
+void DefinedRows() {
+  tlqr::ModelDefinition d;
+  d.states = {"px", "py", "theta"};
+  d.controls = {"v", "phi"};
+  d.parameters = {{"L", 0.5}};
+  d.dynamics = {"v*cos(theta)", "v*sin(theta)", "v*tan(phi)/L"};
+  d.time = "continuous";
+  d.dt = 0.7;
+  d.u_min = {-0.6, -1.5};
+  d.u_max = {0.6, 1.5};
+  d.angles = {"theta"};
+  for (const auto integrator : {tlqr::Integrator::kEuler, tlqr::Integrator::kRk4}) {
+    const auto t0 = Clock::now();
+    const auto first = tlqr::MakeExpressionModel(d, integrator);
+    const auto t1 = Clock::now();
+    const auto again = tlqr::MakeExpressionModel(d, integrator);
+    const auto t2 = Clock::now();
+    std::printf("defined car %s: compile %.3f ms, from the cache %.4f ms\n",
+                tlqr::IntegratorName(integrator), Ms(t1 - t0), Ms(t2 - t1));
+  }
+  const auto builtin = tlqr::MakeModel("car");
+  const auto defined = tlqr::MakeExpressionModel(d, tlqr::Integrator::kEuler);
+  for (int rep = 0; rep < 3; ++rep) {
+    const double h = DerivativeNs(*builtin), e = DerivativeNs(*defined);
+    std::printf("car DerivativesRaw per call: built-in %.1f ns, defined %.1f ns (%.2fx)\n", h, e, e / h);
+  }
+  auto riccati = tlqr::MakeRiccatiOptimizer();
+  auto ipopt = tlqr::MakeIpoptOptimizer();
+  for (int K : {20, 100, 1000}) {
+    for (tlqr::TrajectoryOptimizer* opt : {riccati.get(), ipopt.get()}) {
+      const int repeats = opt == riccati.get() ? std::max(5, 2000 / K) : (K >= 1000 ? 3 : 7);
+      tlqr::PlanningProblem a = CarProblem(K, {-1.5, 0.5, 0.0});
+      tlqr::PlanningProblem b = CarProblem(K, {-1.5, 0.5, 0.0});
+      b.model = defined;
+      const tlqr::InitialGuess zero = tlqr::MakeGuess(a, "zero");
+      std::vector<double> ta, tb;
+      tlqr::SolveResult ra, rb;
+      for (int i = 0; i < repeats; ++i) {
+        ra = opt->Solve(a, zero, {});
+        ta.push_back(ra.solve_time_ms);
+        rb = opt->Solve(b, zero, {});
+        tb.push_back(rb.solve_time_ms);
+      }
+      std::printf("%-8s %5d | built-in %10.4f ms %4d it | defined %10.4f ms %4d it | defined/built-in %5.2f | "
+                  "|dJ| %.1e%s\n",
+                  std::string(opt->name()).c_str(), K, Median(ta), ra.iterations, Median(tb), rb.iterations,
+                  Median(tb) / Median(ta), std::abs(ra.cost - rb.cost),
+                  ra.status == tlqr::Status::kOk && rb.status == tlqr::Status::kOk ? "" : "  (not ok)");
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   tlqr::runtime::KeepFreedMemory();  // the programs' heap policy (runtime/heap.hpp)
+  if (argc > 1 && std::strcmp(argv[1], "--defined") == 0) {
+    DefinedRows();
+    return 0;
+  }
   if (argc > 1 && std::strcmp(argv[1], "--models") == 0) {
     ModelRows(false);
     return 0;
