@@ -12,6 +12,9 @@
 // --resend-ms M: resend a request under its id when M ms passed without a reply (what the
 // client library does); "resends" counts them, "lost" is what no resend recovered either.
 // "discovery_ms": how long until every client matched the server's endpoints.
+// --trace FILE: one line per event, "<ms since start> <send|resend|reply|lost> <client>
+// <request id> [status]", to tell which side lost a reply (with the server's debug log);
+// "stale" counts plans the clients fenced off (tlqr/protocol/reply_fence.hpp).
 // Exit 0 when nothing was lost and at least --min-ok plans were ok; 1 otherwise.
 #include <CLI/CLI.hpp>
 
@@ -47,8 +50,29 @@ struct Options {
   int server_pid = 0;
   int min_ok = 1;
   int resend_ms = 0;  ///< resend (same id) when no reply came this long; 0 = never
-  std::string request_path, json_path;
+  std::string request_path, json_path, trace_path;
 };
+
+/// --trace: the events of every request, in the order they happened.
+class Trace {
+ public:
+  void Open(const std::string& path) {
+    if (!path.empty()) out_.open(path);
+  }
+  void Line(const std::string& what, const std::string& client, const std::string& id,
+            const std::string& status = "") {
+    if (!out_.is_open()) return;
+    std::lock_guard lock(mutex_);
+    out_ << tlqr::reliability::MsSince(t0_) << ' ' << what << ' ' << client << ' ' << id
+         << (status.empty() ? "" : " ") << status << '\n';
+  }
+
+ private:
+  std::mutex mutex_;
+  std::ofstream out_;
+  tlqr::reliability::Clock::time_point t0_ = tlqr::reliability::Clock::now();
+};
+Trace g_trace;
 
 struct Totals {
   std::mutex mutex;
@@ -115,8 +139,15 @@ std::optional<dds::PlanMessage> Await(client::Client& c, const Request& r, const
   for (;;) {
     auto until = deadline;
     if (o.resend_ms > 0) until = std::min(deadline, Clock::now() + milliseconds(o.resend_ms));
-    if (auto reply = c.WaitReply(id, until)) return reply;
-    if (Clock::now() >= deadline) return std::nullopt;
+    if (auto reply = c.WaitReply(id, until)) {
+      g_trace.Line("reply", c.id(), id, std::string(ToString(reply->plan.status)));
+      return reply;
+    }
+    if (Clock::now() >= deadline) {
+      g_trace.Line("lost", c.id(), id);
+      return std::nullopt;
+    }
+    g_trace.Line("resend", c.id(), id);
     c.Send(r, id);
     std::lock_guard lock(t.mutex);
     ++t.resends;
@@ -150,6 +181,7 @@ void OpenLoop(client::Client& c, const Request& r, const Options& o, Clock::time
     std::this_thread::sleep_until(at);
     const auto sent_at = Clock::now();
     const std::string id = c.Send(r);
+    g_trace.Line("send", c.id(), id);
     {
       std::lock_guard lock(t.mutex);
       ++t.sent;
@@ -172,6 +204,7 @@ void ClosedLoop(client::Client& c, const Request& r, const Options& o, Clock::ti
   while (Clock::now() < end) {
     const auto sent_at = Clock::now();
     const std::string id = c.Send(r);
+    g_trace.Line("send", c.id(), id);
     {
       std::lock_guard lock(t.mutex);
       ++t.sent;
@@ -221,9 +254,11 @@ int main(int argc, char** argv) {
   app.add_option("--resend-ms", o.resend_ms, "resend the same request id after this long without a reply (0 = never)");
   app.add_option("--request", o.request_path, "request JSON (default: the paper scenario)");
   app.add_option("--json", o.json_path, "also write the report here");
+  app.add_option("--trace", o.trace_path, "write every send, resend, reply and loss here");
   app.add_option("--dds-config", domain.config_file);
   app.add_option("--domain", domain.domain);
   CLI11_PARSE(app, argc, argv);
+  g_trace.Open(o.trace_path);
   try {
     Request r = tlqr::reliability::PaperRequest();
     if (!o.request_path.empty()) {
@@ -261,6 +296,9 @@ int main(int argc, char** argv) {
     rss.Stop();
     std::string report = Report(o, totals, rss, tlqr::reliability::MsSince(t0) / 1000.0);
     report.insert(report.size() - 1, ", \"discovery_ms\": " + std::to_string(discovery_ms));
+    std::uint64_t stale = 0;
+    for (auto& c : clients) stale += c->StaleCount();
+    report.insert(report.size() - 1, ", \"stale\": " + std::to_string(stale));
     std::printf("%s\n", report.c_str());
     if (!o.json_path.empty()) std::ofstream(o.json_path) << report << "\n";
     const long ok = totals.statuses.count("ok") ? totals.statuses.at("ok") : 0;

@@ -16,6 +16,15 @@ function(tlqr_add_gtest name)
   endif()
 endfunction()
 
+# Shell and program tests that start DDS processes run under tlqr_test_domain, which takes
+# free domains of the same flock pool as tests/support/dds_domain.hpp for the test's life and
+# puts them where the command says @DOMAIN@ (@DOMAIN2@, ...): no hand-numbered domains.
+#   add_test(NAME x COMMAND ${TLQR_WITH_DOMAINS} --count 2 bash x.sh --domain @DOMAIN@ ...)
+add_executable(tlqr_test_domain support/tlqr_test_domain.cpp)
+target_include_directories(tlqr_test_domain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(tlqr_test_domain PRIVATE tlqr_warnings)
+set(TLQR_WITH_DOMAINS $<TARGET_FILE:tlqr_test_domain>)
+
 tlqr_add_gtest(types_test
   SOURCES core/types/validate_test.cpp
           core/types/matrix_sequence_test.cpp

@@ -24,11 +24,11 @@ gtest_discover_tests(scaleout_integration_test DISCOVERY_TIMEOUT 60
 # `tlqr_client solve`'s; invalid requests and a missing server give their exit codes.
 if(TARGET tlqr_c_client)
   add_test(NAME integration.c_client
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_client_test.sh
+    COMMAND ${TLQR_WITH_DOMAINS} --count 2 bash ${CMAKE_CURRENT_SOURCE_DIR}/c_client_test.sh
             --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
             --c-client $<TARGET_FILE:tlqr_c_client>
             --config ${PROJECT_SOURCE_DIR}/tools/cyclonedds-loopback.xml
-            --domain 61 --empty-domain 62 --request ${PROJECT_SOURCE_DIR}/examples/paper.json
+            --domain @DOMAIN@ --empty-domain @DOMAIN2@ --request ${PROJECT_SOURCE_DIR}/examples/paper.json
             --log-dir ${CMAKE_CURRENT_BINARY_DIR}/logs/c_client)
   set_tests_properties(integration.c_client PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 endif()

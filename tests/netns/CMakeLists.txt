@@ -23,8 +23,8 @@ endforeach()
 
 # The tuned discovery timings are in every deployment config (no root needed).
 add_test(NAME netns.discovery_configs
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_config_test.sh
-          --client $<TARGET_FILE:tlqr_client> --domain 221)
+  COMMAND ${TLQR_WITH_DOMAINS} bash ${CMAKE_CURRENT_SOURCE_DIR}/discovery_config_test.sh
+          --client $<TARGET_FILE:tlqr_client> --domain @DOMAIN@)
 set_tests_properties(netns.discovery_configs PROPERTIES LABELS "netns;reliability" TIMEOUT 60)
 
 # Scale-out: 3 server hosts, 30 tracked runs; exactly once, SIGKILL takeover, cable

@@ -1,7 +1,8 @@
 # Reliability and security: the fuzz target, hostile input over DDS, overload,
-# faults and DDS Security. Every test that starts a server stops it by pid (trap), uses its
-# own fixed DDS domain id (171..175, 222: outside the pool of the gtest DDS suites,
-# tests/support/dds_domain.hpp) and the shared loopback config or a namespace config it writes. Long ones carry the labels "reliability;slow".
+# faults and DDS Security. Every test that starts a server stops it by pid (trap), runs
+# under tlqr_test_domain (its DDS domains come from the test pool of
+# tests/support/dds_domain.hpp, held for the test's life) and uses the shared loopback config
+# or a namespace config it writes. Long ones carry the labels "reliability;slow".
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_BINARY_DIR}/tests/fuzz)
 if(TLQR_FUZZ_BUILD)
   return()  # the clang configuration builds only the fuzz target
@@ -20,10 +21,10 @@ file(MAKE_DIRECTORY ${rel_logs})
 # Hostile input over DDS: one ctest test (one server for the whole suite).
 add_executable(hostile_test hostile_test.cpp)
 target_link_libraries(hostile_test PRIVATE tlqr_reliability_support GTest::gtest tlqr_warnings)
-add_test(NAME reliability.hostile_input COMMAND hostile_test)
+add_test(NAME reliability.hostile_input COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:hostile_test>)
 set_tests_properties(reliability.hostile_input PROPERTIES
   LABELS reliability TIMEOUT 300
-  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_DOMAIN=171;TLQR_LOG_DIR=${rel_logs}")
+  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")
 
 # The load generator (bench/load_gen.cpp; built here with the reliability support library).
 add_executable(load_gen ${PROJECT_SOURCE_DIR}/bench/load_gen.cpp)
@@ -33,18 +34,18 @@ target_link_libraries(load_gen PRIVATE tlqr_reliability_support tlqr_json CLI11:
 add_executable(rel_probe probe.cpp)
 target_link_libraries(rel_probe PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
 add_test(NAME reliability.security
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh
+  COMMAND ${TLQR_WITH_DOMAINS} --count 3 bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh
           --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
           --probe $<TARGET_FILE:rel_probe> --load-gen $<TARGET_FILE:load_gen>
           --make-pki ${PROJECT_SOURCE_DIR}/tools/security/make-pki.sh
-          --plain-config ${rel_config} --domain 172 --log-dir ${rel_logs}/security)
+          --plain-config ${rel_config} --domain @DOMAIN@ --bench-domains @DOMAIN2@,@DOMAIN3@ --log-dir ${rel_logs}/security)
 set_tests_properties(reliability.security PROPERTIES LABELS "reliability;security" TIMEOUT 300)
 
 # Faults on loopback: server SIGKILL + restart while clients wait; a worker killed mid-solve.
 add_test(NAME reliability.faults_process
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_process_test.sh
+  COMMAND ${TLQR_WITH_DOMAINS} bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_process_test.sh
           --server $<TARGET_FILE:tlqr_server> --probe $<TARGET_FILE:rel_probe>
-          --config ${rel_config} --domain 175 --log-dir ${rel_logs}/faults_process)
+          --config ${rel_config} --domain @DOMAIN@ --log-dir ${rel_logs}/faults_process)
 set_tests_properties(reliability.faults_process PROPERTIES LABELS "reliability;slow" TIMEOUT 300)
 
 # Faults on namespace hosts (root; skipped without): cable pulled and plugged, 20 % loss.
@@ -58,9 +59,9 @@ set_tests_properties(reliability.faults_netns PROPERTIES
 # Overload: capacity, a soak well above it, normal service afterwards.
 set(TLQR_SOAK_S 150 CACHE STRING "reliability.load_soak: soak duration in seconds")
 add_test(NAME reliability.load_soak
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
+  COMMAND ${TLQR_WITH_DOMAINS} bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
           --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
-          --config ${rel_config} --domain 173 --log-dir ${rel_logs}/load
+          --config ${rel_config} --domain @DOMAIN@ --log-dir ${rel_logs}/load
           --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.load_soak PROPERTIES
   LABELS "reliability;slow" TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "TLQR_SOAK_S=${TLQR_SOAK_S}")
@@ -68,8 +69,20 @@ set_tests_properties(reliability.load_soak PROPERTIES
 # Replies under 20 % packet loss with many requests in flight per client (Cyclone's own
 # transmit loss on loopback: no root needed).
 add_test(NAME reliability.burst_loss
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/burst_loss_test.sh
+  COMMAND ${TLQR_WITH_DOMAINS} bash ${CMAKE_CURRENT_SOURCE_DIR}/burst_loss_test.sh
           --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
-          --config ${rel_config} --domain 222 --log-dir ${rel_logs}/burst_loss
+          --config ${rel_config} --domain @DOMAIN@ --log-dir ${rel_logs}/burst_loss
           --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.burst_loss PROPERTIES LABELS reliability TIMEOUT 120)
+
+# Cyclone 0.10.2: dds_set_status_mask on a reader whose listener is taking samples hangs;
+# the DDS layer's waits for matches no longer call it (status_mask_lock.cpp).
+add_executable(status_mask_lock status_mask_lock.cpp)
+target_link_libraries(status_mask_lock PRIVATE tlqr_dds tlqr_warnings)
+add_test(NAME reliability.status_mask_lock COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:status_mask_lock>)
+add_test(NAME reliability.status_mask_lock_cyclone
+         COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:status_mask_lock> --raw)
+# The second one shows the hang in Cyclone itself: it passes while the hang reproduces.
+set_tests_properties(reliability.status_mask_lock_cyclone PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(reliability.status_mask_lock reliability.status_mask_lock_cyclone PROPERTIES
+                     LABELS "reliability;dds" TIMEOUT 60)

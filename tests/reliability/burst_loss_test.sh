@@ -29,13 +29,13 @@ sed "s|</Domain>|  <Internal><Test><XmitLossiness>$loss</XmitLossiness></Test></
   "$config" >"$lossy"
 grep -q XmitLossiness "$lossy"
 
-"$server" --domain "$domain" --dds-config "$lossy" --workers 2 --queue-capacity 16 --log-level warn \
+"$server" --domain "$domain" --dds-config "$lossy" --workers 2 --queue-capacity 16 --log-level debug \
   >"$log_dir/server.log" 2>&1 &
 server_pid=$!
 pids+=("$server_pid")
 rc=0
 "$load_gen" --domain "$domain" --dds-config "$lossy" --server-pid "$server_pid" --request "$request" \
-  --clients 1 --rate 50 --duration-s 4 --timeout-ms 20000 --json "$log_dir/burst_loss.json" \
+  --clients 1 --rate 50 --duration-s 4 --timeout-ms 20000 --json "$log_dir/burst_loss.json" --trace "$log_dir/trace.txt" \
   >"$log_dir/load_gen.out" 2>"$log_dir/load_gen.err" || rc=$?
 cat "$log_dir/burst_loss.json"; echo
 lost=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lost"])' "$log_dir/burst_loss.json")
@@ -43,4 +43,12 @@ sent=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["sent"])'
 check "the server is alive" kill -0 "$server_pid"
 check "requests were sent ($sent)" test "$sent" -ge 100
 check "no reply lost at $loss per mille loss (lost $lost of $sent)" test "$lost" = 0
+# Which side lost each one: the server's debug log names every request it queued and every
+# reply it wrote, the load generator's trace every request it sent.
+for id in $(awk '$2 == "lost" {print $4}' "$log_dir/trace.txt"); do
+  if grep -q "reply [^ ]*/$id:" "$log_dir/server.log"; then side="the server wrote its reply"
+  elif grep -q "/$id " "$log_dir/server.log"; then side="the server received it, wrote no reply"
+  else side="the server never received it"; fi
+  echo "lost $id (sent at $(awk -v id="$id" '$2 == "send" && $4 == id {print $1}' "$log_dir/trace.txt") ms): $side"
+done
 [ "$failures" = 0 ]

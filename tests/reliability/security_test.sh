@@ -15,12 +15,15 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --server) server=$2 ;; --client) client=$2 ;; --probe) probe=$2 ;; --load-gen) load_gen=$2 ;;
     --make-pki) make_pki=$2 ;; --plain-config) plain_config=$2 ;; --domain) domain=$2 ;;
-    --log-dir) log_dir=$2 ;; --bench-s) bench_s=$2 ;;
+    --log-dir) log_dir=$2 ;; --bench-s) bench_s=$2 ;; --bench-domains) bench_domains=$2 ;;
     *) echo "security_test: unknown argument $1" >&2; exit 2 ;;
   esac
   shift 2
 done
 bench_s=${bench_s:-2}
+# The cost rounds' plain and secured servers, each on a domain of its own (PLAIN,SECURED).
+bench_domains=${bench_domains:-$((domain + 1)),$((domain + 2))}
+plain_domain=${bench_domains%,*} secure_domain=${bench_domains#*,}
 mkdir -p "$log_dir"
 tmp=$(mktemp -d /tmp/tlqr-sec.XXXXXX)
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/support/lib.sh"
@@ -135,13 +138,13 @@ check "server received only the $legit_requests secured requests (got ${served:-
 # 6. What security costs: closed-loop round trips (1 client), plain vs secured server, in
 # alternating rounds so that the machine's load hits both alike; and the time a new client
 # needs to find the server (discovery, plus the authentication handshake when secured).
-start_server "$plain_config" "$((domain + 1))" "$log_dir/bench-plain-server.log"
-start_server "$pki/cyclonedds-server.xml" "$((domain + 2))" "$log_dir/bench-secure-server.log"
+start_server "$plain_config" "$plain_domain" "$log_dir/bench-plain-server.log"
+start_server "$pki/cyclonedds-server.xml" "$secure_domain" "$log_dir/bench-secure-server.log"
 rm -f "$log_dir"/bench-*.json
 for round in 1 2 3 4; do
-  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 1))" \
+  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$plain_domain" \
     --dds-config "$plain_config" --json "$log_dir/bench-plain-$round.json" >/dev/null 2>>"$log_dir/bench.err" || true
-  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$((domain + 2))" \
+  "$load_gen" --clients 1 --rate 0 --duration-s "$bench_s" --request "$req" --domain "$secure_domain" \
     --dds-config "$pki/cyclonedds-client-a.xml" --json "$log_dir/bench-secure-$round.json" >/dev/null \
     2>>"$log_dir/bench.err" || true
 done

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "tlqr/dds/error.hpp"
 #include "tlqr/dds/participant.hpp"
@@ -19,18 +20,20 @@ namespace tlqr::dds {
 template <class T>
 struct TopicTraits;  // static const char* name(); static const dds_topic_descriptor_t* descriptor();
 
-/// Waits until `count()` >= n for a status of `entity` (publication / subscription matched).
+/// Waits until `count()` >= n (publication / subscription matched), polling from 1 ms
+/// doubling to 20 ms. It never calls dds_set_status_mask: in Cyclone 0.10.2 that call holds
+/// the entity's lock while it waits for a listener callback in progress, and a data-available
+/// callback that takes (dds_take, dds_return_loan) needs that lock, so a wait for matches
+/// on a reader with a listener could hang for good (docs/protocol.md, "Pitfalls").
 template <class CountFn>
-bool WaitForStatus(dds_entity_t entity, uint32_t status, int n, std::chrono::milliseconds timeout,
-                   CountFn count) {
+bool WaitForCount(int n, std::chrono::milliseconds timeout, CountFn count) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  Check(dds_set_status_mask(entity, status), "dds_set_status_mask");
-  Entity waitset(Check(dds_create_waitset(dds_get_participant(entity)), "dds_create_waitset"));
-  Check(dds_waitset_attach(waitset.get(), entity, 0), "dds_waitset_attach");
+  auto pause = std::chrono::milliseconds(1);
   while (count() < n) {
-    const auto left = deadline - std::chrono::steady_clock::now();
-    if (left <= std::chrono::nanoseconds::zero()) return false;
-    Check(dds_waitset_wait(waitset.get(), nullptr, 0, left.count()), "dds_waitset_wait");
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(pause, deadline - now));
+    pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
   return true;
 }
@@ -107,8 +110,7 @@ class Writer {
   }
   /// Blocks until n readers match or the timeout passes; false on timeout.
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const {
-    return WaitForStatus(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS, n, timeout,
-                         [this] { return MatchedReaders(); });
+    return WaitForCount(n, timeout, [this] { return MatchedReaders(); });
   }
   /// Blocks until every matched reader acknowledged everything written; false on timeout.
   bool WaitForAcks(std::chrono::milliseconds timeout) const {
@@ -181,8 +183,7 @@ class Reader {
     return static_cast<int>(s.current_count);
   }
   bool WaitForWriters(int n, std::chrono::milliseconds timeout) const {
-    return WaitForStatus(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS, n, timeout,
-                         [this] { return MatchedWriters(); });
+    return WaitForCount(n, timeout, [this] { return MatchedWriters(); });
   }
 
  private:

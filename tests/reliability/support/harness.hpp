@@ -19,7 +19,8 @@ namespace tlqr::reliability {
 /// An environment variable, or `fallback`.
 std::string Env(const char* name, const std::string& fallback = "");
 
-/// TLQR_SERVER, TLQR_DDS_CONFIG, TLQR_DOMAIN, TLQR_LOG_DIR (set by tests/reliability/CMakeLists.txt).
+/// TLQR_SERVER, TLQR_DDS_CONFIG, TLQR_LOG_DIR (set by tests/reliability/CMakeLists.txt) and
+/// TLQR_DOMAIN (set by tlqr_test_domain, which holds that domain of the test pool).
 struct TestEnv {
   std::string server = Env("TLQR_SERVER");
   std::string dds_config = Env("TLQR_DDS_CONFIG");
