@@ -71,6 +71,17 @@ struct Server::Impl {
   dds::GuardCondition deferred_ready;
   RequestCache cache;
   PlanStore store;
+  // Replies waiting until the plan writer matches their requester's plan reader (Publish).
+  struct AwaitingMatch {
+    std::shared_ptr<const dds::PlanMessage> reply;
+    const char* what;
+    Clock::time_point since;
+  };
+  std::vector<AwaitingMatch> awaiting_match;  // under deferred_mutex
+  static constexpr auto kRequesterMatchWait = std::chrono::seconds(10);
+  static constexpr std::size_t kMaxMatchedRequesters = 16384;
+  std::mutex matched_mutex;
+  std::set<std::string> matched_requesters;  // participants whose plan reader matched
   std::mutex written_mutex;
   std::map<std::string, Clock::time_point> written;  // clients this server's writer holds
   std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
@@ -196,8 +207,24 @@ struct Server::Impl {
     }
   }
 
+  /// Whether the plan writer has matched a plan reader of participant `sender` (who sent
+  /// the request). Participants seen matched are remembered (a lookup per reply otherwise).
+  bool RequesterMatched(const std::string& sender) {
+    if (sender.empty()) return true;  // an older client, or unknown: nothing to wait for
+    std::lock_guard lock(matched_mutex);
+    if (matched_requesters.count(sender)) return true;
+    if (matched_requesters.size() > kMaxMatchedRequesters) matched_requesters.clear();
+    for (auto& p : plans.MatchedReaderParticipants()) matched_requesters.insert(std::move(p));
+    return matched_requesters.count(sender) > 0;
+  }
+
   /// Writes a plan and records it in this server's own store (its plan reader does not get
   /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
+  /// A reply to a participant whose plan reader this server's plan writer has not matched
+  /// yet waits (main thread, up to kRequesterMatchWait) until it has: discovery runs each
+  /// way on its own, a request can arrive first, and what the transient-local writer wrote
+  /// before it matched a reader reaches that reader only as the latest plan per client (the
+  /// replies before it were lost: reliability.burst_loss, docs/protocol.md "Pitfalls").
   void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
     if (t_in_intake) {
       {
@@ -207,6 +234,63 @@ struct Server::Impl {
       deferred_ready.Trigger();
       return;
     }
+    if (!RequesterMatched(m->requester)) {
+      spdlog::debug("{} {}/{}: waiting until the plan writer matches the requester's plan reader", what,
+                    m->client_id, m->request_id);
+      {
+        std::lock_guard lock(deferred_mutex);
+        awaiting_match.push_back({m, what, Clock::now()});
+      }
+      deferred_ready.Trigger();  // wakes the main thread, which looks again every 5 ms
+      return;
+    }
+    Write(m, what);
+  }
+
+  /// Replies that wait for their requester's plan reader (Publish): written once it matched,
+  /// or once kRequesterMatchWait passed (a participant that reads no plans; the requester is
+  /// then taken as matched), or all at once when `all`. Main thread.
+  void PublishAwaitingMatch(bool all = false) {
+    std::vector<AwaitingMatch> waiting;
+    {
+      std::lock_guard lock(deferred_mutex);
+      if (awaiting_match.empty()) return;
+      waiting.swap(awaiting_match);
+    }
+    const auto now = Clock::now();
+    std::vector<AwaitingMatch> still;
+    for (auto& a : waiting) {
+      const bool expired = now - a.since >= kRequesterMatchWait;
+      if (!all && !expired && !RequesterMatched(a.reply->requester)) {
+        still.push_back(std::move(a));
+        continue;
+      }
+      if (expired) {
+        spdlog::warn("{} {}/{}: no plan reader of the requester matched within {} ms; written anyway", a.what,
+                     a.reply->client_id, a.reply->request_id,
+                     std::chrono::duration_cast<std::chrono::milliseconds>(kRequesterMatchWait).count());
+        std::lock_guard lock(matched_mutex);
+        matched_requesters.insert(a.reply->requester);
+      }
+      try {
+        Write(a.reply, a.what);
+      } catch (const std::exception& e) {
+        spdlog::error("{} to {}/{} failed: {}", a.what, a.reply->client_id, a.reply->request_id, e.what());
+      }
+    }
+    if (!still.empty()) {
+      std::lock_guard lock(deferred_mutex);
+      awaiting_match.insert(awaiting_match.end(), std::make_move_iterator(still.begin()),
+                            std::make_move_iterator(still.end()));
+    }
+  }
+
+  bool HasAwaitingMatch() {
+    std::lock_guard lock(deferred_mutex);
+    return !awaiting_match.empty();
+  }
+
+  void Write(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
     const auto now = Clock::now();
     {
       std::lock_guard lock(written_mutex);
@@ -683,7 +767,9 @@ int Server::Run() {
       if (s.monitor) s.monitor->Sweep(s.config.client_idle);
       next_status = Clock::now() + s.config.status_period;
     }
-    waitset.WaitUntil(next_status);
+    // Replies waiting for their requester's plan reader are looked at every 5 ms.
+    waitset.WaitUntil(s.HasAwaitingMatch() ? std::min(next_status, Clock::now() + std::chrono::milliseconds(5))
+                                        : next_status);
     s.CheckStall();
     s.Intake();
     if (const auto g = s.directory.membership().generation(); g != generation) {
@@ -692,6 +778,7 @@ int Server::Run() {
     }
     release();
     s.PublishDeferred();
+    s.PublishAwaitingMatch();
   }
   // Drain: late requests get `busy`, queued and running ones are solved and answered.
   spdlog::info("shutting down: answering {} queued and {} running requests", s.pool->queued(),
@@ -701,14 +788,16 @@ int Server::Run() {
   const auto grace_end = Clock::now() + s.config.drain_grace;
   waitset.Detach(s.stop.get());
   while (Clock::now() < grace_end) {
-    waitset.WaitUntil(grace_end);
+    waitset.WaitUntil(s.HasAwaitingMatch() ? std::min(grace_end, Clock::now() + std::chrono::milliseconds(5)) : grace_end);
     s.Intake();
     s.PublishDeferred();
+    s.PublishAwaitingMatch();
   }
   if (s.requests) s.requests->StopListening();  // waits for an intake in progress
   s.PublishDeferred();
   if (s.monitor) s.monitor->Stop();
   s.pool->Drain();
+  s.PublishAwaitingMatch(/*all=*/true);
   s.PublishStatus();
   if (!s.plans.WaitForAcks(std::chrono::milliseconds(2000))) {
     spdlog::warn("some readers did not acknowledge the last plans");

@@ -64,6 +64,7 @@ chmod 0777 "$work/traces"   # the containers run as user tlqr (uid 10001)
 compose_env=(env TLQR_IMAGE="$image" TLQR_NET="$net" TLQR_TRACES="$work/traces"
              TLQR_EPS="${TLQR_EPS:-0.1}" TLQR_STEP_MS="${TLQR_STEP_MS:-1500}" TLQR_LOG_LEVEL=debug)
 project_up=0
+clients_paused=0  # docker pause'd clients: stopping them needs an unpause first
 images_made=()
 
 compose() { "${compose_env[@]}" "${COMPOSE[@]}" -p "$project" -f "$src/docker/compose.yaml" "$@"; }
@@ -72,6 +73,9 @@ cleanup() {
   local rc=$?
   set +e
   trap - EXIT INT TERM
+  if [ "$clients_paused" = 1 ]; then
+    for c in "${client_cids[@]}"; do "$DOCKER" unpause "$c" >/dev/null 2>&1; done
+  fi
   if [ "$project_up" = 1 ]; then
     compose logs --no-color >"$work/logs/compose.log" 2>&1
     [ "$rc" -eq 0 ] || { say "last compose logs:"; tail -n 60 "$work/logs/compose.log" >&2; }
@@ -162,18 +166,31 @@ phase plans_and_replan
 say "killing the server container mid-run, for ${down_s} s"
 compose kill server >/dev/null 2>&1 || fail "compose kill server failed"
 sleep "$down_s"
+# The clients have run on without their server for down_s; now they are frozen (docker
+# pause, the cgroup freezer) while the server comes back, however long the machine needs
+# for that, so that their runs cannot end before the restart is over (their steps are paced
+# by sleeps, so a thawed run goes on where it stopped, without catching up).
+for c in "${client_cids[@]}"; do
+  [ "$("$DOCKER" inspect -f '{{.State.Running}}' "$c")" = true ] ||
+    fail "client $c finished while the server was down: raise the client's steps or lower down_s"
+  "$DOCKER" pause "$c" >/dev/null || fail "docker pause $c failed"
+done
+clients_paused=1
 compose start server >/dev/null 2>&1 || fail "compose start server failed"
 t0=$SECONDS
 until [ "$("$DOCKER" inspect -f '{{.State.Health.Status}}' "$server_cid")" = healthy ]; do
-  [ $((SECONDS - t0)) -lt 90 ] || fail "the restarted server did not become healthy within 90 s"
+  [ $((SECONDS - t0)) -lt $((90 * ${TLQR_TEST_TIME_SCALE:-1})) ] ||
+    fail "the restarted server did not become healthy within $((90 * ${TLQR_TEST_TIME_SCALE:-1})) s"
   sleep 1
 done
 say "the restarted server is healthy after $((SECONDS - t0)) s"
+for c in "${client_cids[@]}"; do "$DOCKER" unpause "$c" >/dev/null || fail "docker unpause $c failed"; done
+clients_paused=0
 # Recovery: from inside each client container, still in its run, the restarted server answers.
 for i in 1 2; do
   c="${client_cids[$((i - 1))]}"
   [ "$("$DOCKER" inspect -f '{{.State.Running}}' "$c")" = true ] ||
-    fail "client$i finished before the server was back: the run is too short for this test"
+    fail "client$i is not running after the restart (it was mid-run when frozen): see its log"
   "$DOCKER" exec "$c" tlqr_client plan /etc/tlqr/request.json -o /dev/null --timeout-ms 20000 \
     --client-id "client$i-after-restart" >"$work/logs/client$i-after-restart.log" 2>&1 ||
     { cat "$work/logs/client$i-after-restart.log" >&2; fail "client$i's container got no plan from the restarted server"; }

@@ -52,7 +52,7 @@ class ScaleOut : public ::testing::Test {
 
   /// Waits until a client sees exactly `ids` live.
   bool WaitLive(client::Client& c, std::vector<std::string> ids, milliseconds timeout = milliseconds(20000)) {
-    return testing::WaitLive(c, std::move(ids), timeout);
+    return testing::WaitLive(c, std::move(ids), Scaled(timeout));
   }
 
   static Request Small(double gx, double gy, int horizon = 10) {
@@ -62,7 +62,7 @@ class ScaleOut : public ::testing::Test {
   /// Waits until `server`'s status says it holds the plans of at least `n` clients (it has
   /// read them from the plan topic: the precondition of a takeover).
   bool WaitHeld(client::Client& c, const std::string& server, int n) {
-    const auto deadline = Clock::now() + seconds(20);
+    const auto deadline = Clock::now() + Scaled(seconds(20));
     while (Clock::now() < deadline) {
       for (const auto& [s, live] : c.Servers()) {
         if (live && s.server_id == server && s.clients >= n) return true;
@@ -164,7 +164,9 @@ TEST_F(ScaleOut, AKilledServersClientsMoveToTheOthers) {
   const double took_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   ASSERT_EQ(second.plan.status, Status::kOk) << second.plan.message;
   EXPECT_EQ(second.server_id, "b");
-  EXPECT_LT(took_ms, 1500 + 5000) << "lease 1.5 s + solve";
+  // A failure bound, not a measurement (the figure is printed below): it scales with
+  // TLQR_TEST_TIME_SCALE on a slow machine.
+  EXPECT_LT(took_ms, (1500 + 5000) * TimeScale()) << "lease 1.5 s + solve";
   std::cout << "takeover: reply from b " << took_ms << " ms after a was killed\n";
 }
 

@@ -7,11 +7,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <thread>
 
 #include "tlqr/client/client.hpp"
 #include "dds_domain.hpp"
 #include "process.hpp"
 #include "scenarios.hpp"
+#include "time_scale.hpp"
 
 namespace tlqr::testing {
 
@@ -65,6 +67,17 @@ class Service : public ::testing::Test {
   std::unique_ptr<dds::Participant> participant_;
   std::vector<std::unique_ptr<client::Client>> clients_;
 };
+
+/// Waits until the process's log holds `needle` (a log line the test sequences on); false
+/// when `bound` passed first.
+inline bool WaitForLog(const Process& p, const std::string& needle, std::chrono::milliseconds bound) {
+  const auto give_up = std::chrono::steady_clock::now() + bound;
+  while (p.Log().find(needle) == std::string::npos) {
+    if (std::chrono::steady_clock::now() >= give_up) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
 
 inline std::string WriteFile(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;

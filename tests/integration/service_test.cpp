@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <future>
 #include <set>
 #include <thread>
 
@@ -276,7 +277,9 @@ TEST_F(Service, StandaloneMonitorProcessReplans) {
                   TestTmp("monitor.log"));
   const std::string req = WriteFile(TestTmp("paper.json"), kPaperJson);
   const std::string trace = TestTmp("trace.json");
-  std::this_thread::sleep_for(1s);  // the monitor discovers the domain (it has no reply to wait for)
+  // The monitor is up (its entities exist) before the client starts; the client's first
+  // report waits for the monitor's report reader to match (Client::Report).
+  ASSERT_TRUE(WaitForLog(monitor, "domain " + std::to_string(domain_), Scaled(30s))) << monitor.Log();
   ASSERT_EQ(RunProgram(ClientArgs({"run", req, "--eps", "0.0", "--seed", "1", "--disturb-step", "5",
                                    "--disturb", "0.4,0.0,0.0", "--trace", trace}),
                        TestTmp("run.log")),
@@ -288,11 +291,19 @@ TEST_F(Service, StandaloneMonitorProcessReplans) {
 TEST_F(Service, KilledWorkerIsReplacedAndItsRequestAnswered) {
   StartServer({"--workers", "1"});
   client::Client& c = NewClient();
+  ASSERT_TRUE(c.WaitForServer(Scaled(20s)));
   Request slow = Paper();
   slow.horizon = 400;
   slow.dt = 0.035;
-  const std::string id = c.Send(slow);
-  std::this_thread::sleep_for(200ms);
+  // Sequenced on events, not on a sleep: the request (resent under its id, as a first write
+  // can be lost while the server's reader has not matched this writer yet) is queued at the
+  // server, then its worker is killed; a worker that had not taken it yet dies idle and the
+  // request goes to the replacement, which is what this test is about as well.
+  const std::string id = client::NewId("r-");
+  auto reply = std::async(std::launch::async, [&] {
+    return c.RequestPlan(slow, {id, std::chrono::duration_cast<std::chrono::milliseconds>(Scaled(120s)), 100});
+  });
+  ASSERT_TRUE(WaitForLog(*server_, "queued " + c.id() + "/" + id, Scaled(60s))) << server_->Log();
   // The worker is the one child of the server we started.
   std::ifstream children("/proc/" + std::to_string(server_->pid()) + "/task/" +
                          std::to_string(server_->pid()) + "/children");
@@ -300,9 +311,8 @@ TEST_F(Service, KilledWorkerIsReplacedAndItsRequestAnswered) {
   ASSERT_TRUE(children >> worker);
   ASSERT_GT(worker, 0);
   ::kill(worker, SIGKILL);
-  const auto r = c.WaitReply(id, Clock::now() + 120s);
-  ASSERT_TRUE(r);
-  EXPECT_EQ(r->plan.status, Status::kOk) << r->plan.message;
+  const auto r = reply.get();
+  EXPECT_EQ(r.plan.status, Status::kOk) << r.plan.message;
   const auto after = c.RequestPlan(Small(1, 1));
   EXPECT_EQ(after.plan.status, Status::kOk) << after.plan.message;
 }

@@ -108,6 +108,7 @@ netns_spawn() {
 
 netns_stop() {
   local pid="$1" sig="${2:-TERM}" i
+  kill -CONT "$pid" 2>/dev/null  # a test may have frozen it (SIGSTOP)
   kill -"$sig" "$pid" 2>/dev/null || return 0
   for i in $(seq 1 100); do
     kill -0 "$pid" 2>/dev/null || break

@@ -89,15 +89,22 @@ if [ "$scenario" = restart ]; then
   say "killing tlqr_server (pid $server_pid) for $down_s s"
   netns_stop "$server_pid" KILL
   sleep "$down_s"
+  # The clients have run on without a server for down_s; they are frozen (SIGSTOP) while the
+  # server comes back, however long the machine takes for that, so that their runs cannot
+  # end before the restart is over (steps are paced by sleeps: a thawed run goes on where it
+  # stopped). The trap's stop sends SIGCONT before SIGTERM.
+  for p in "${client_pids[@]}"; do
+    kill -0 "$p" 2>/dev/null || fail "a client finished while the server was down: raise --steps or lower down_s"
+    kill -STOP "$p"
+  done
   start_server 2
-  # Recovery: from each client host, while its run goes on, the restarted server answers.
+  # Recovery: from each client host, mid-run, the restarted server answers.
   for i in 1 2; do
     netns_exec "c$i" "$client" plan "$request" --dds-config "$cfg" --timeout-ms 20000 \
       --client-id "client$i-after-restart" -o /dev/null >"$work/client$i-after-restart.log" 2>&1 ||
       fail "host c$i got no plan from the restarted server"
-    kill -0 "${client_pids[$((i - 1))]}" 2>/dev/null ||
-      fail "client$i finished before the server was back: the run is too short for this test"
   done
+  for p in "${client_pids[@]}"; do kill -CONT "$p"; done
   say "both client hosts got plans from the restarted server"
 else
   netns_loss c1 20

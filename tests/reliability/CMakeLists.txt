@@ -86,3 +86,11 @@ add_test(NAME reliability.status_mask_lock_cyclone
 set_tests_properties(reliability.status_mask_lock_cyclone PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(reliability.status_mask_lock reliability.status_mask_lock_cyclone PROPERTIES
                      LABELS "reliability;dds" TIMEOUT 60)
+
+# Replies to a client whose plan reader the server's writer matches only after the requests
+# came (what lost the first replies of reliability.burst_loss): all of them arrive.
+add_executable(late_plan_reader late_plan_reader.cpp)
+target_link_libraries(late_plan_reader PRIVATE tlqr_reliability_support tlqr_warnings)
+add_test(NAME reliability.late_plan_reader COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:late_plan_reader>)
+set_tests_properties(reliability.late_plan_reader PROPERTIES LABELS reliability TIMEOUT 120
+  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tlqr/dds/error.hpp"
 #include "tlqr/dds/participant.hpp"
@@ -19,6 +20,17 @@ namespace tlqr::dds {
 
 template <class T>
 struct TopicTraits;  // static const char* name(); static const dds_topic_descriptor_t* descriptor();
+
+/// A participant's GUID prefix (participant_key) as 32 hex digits.
+inline std::string ParticipantHex(const dds_guid_t& key) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string hex(32, '0');
+  for (int i = 0; i < 16; ++i) {
+    hex[2 * i] = kDigits[key.v[i] >> 4];
+    hex[2 * i + 1] = kDigits[key.v[i] & 15];
+  }
+  return hex;
+}
 
 /// Waits until `count()` >= n (publication / subscription matched), polling from 1 ms
 /// doubling to 20 ms. It never calls dds_set_status_mask: in Cyclone 0.10.2 that call holds
@@ -108,6 +120,21 @@ class Writer {
     Check(dds_get_publication_matched_status(writer_.get(), &s), "dds_get_publication_matched_status");
     return static_cast<int>(s.current_count);
   }
+  /// The participants (ParticipantHex) of the readers this writer has matched. A reader's
+  /// own match of this writer says nothing about this side: until this writer has matched
+  /// a reader, what it writes does not go to that reader.
+  std::vector<std::string> MatchedReaderParticipants() const {
+    std::vector<dds_instance_handle_t> handles(static_cast<std::size_t>(MatchedReaders()) + 16);
+    const dds_return_t n = dds_get_matched_subscriptions(writer_.get(), handles.data(), handles.size());
+    std::vector<std::string> out;
+    for (dds_return_t i = 0; i < n && static_cast<std::size_t>(i) < handles.size(); ++i) {
+      dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer_.get(), handles[i]);
+      if (e == nullptr) continue;  // gone meanwhile
+      out.push_back(ParticipantHex(e->participant_key));
+      dds_builtintopic_free_endpoint(e);
+    }
+    return out;
+  }
   /// Blocks until n readers match or the timeout passes; false on timeout.
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const {
     return WaitForCount(n, timeout, [this] { return MatchedReaders(); });
@@ -147,12 +174,7 @@ class Reader {
   std::string WriterParticipant(dds_instance_handle_t publication_handle) const {
     dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_.get(), publication_handle);
     if (e == nullptr) return {};
-    std::string hex(32, '0');
-    static constexpr char kDigits[] = "0123456789abcdef";
-    for (int i = 0; i < 16; ++i) {
-      hex[2 * i] = kDigits[e->participant_key.v[i] >> 4];
-      hex[2 * i + 1] = kDigits[e->participant_key.v[i] & 15];
-    }
+    std::string hex = ParticipantHex(e->participant_key);
     dds_builtintopic_free_endpoint(e);
     return hex;
   }
