@@ -19,6 +19,7 @@
 #include "tlqr/dds/topics.hpp"
 #include "dds_domain.hpp"
 #include "scenarios.hpp"
+#include "time_scale.hpp"
 
 namespace tlqr::client {
 namespace {
@@ -120,8 +121,8 @@ TEST(Client, ResendsAreAtMostAboutASecondApartWhateverTheTimeout) {
   const auto copies = server.Copies("resend-1");
   ASSERT_GE(copies.size(), 3u);
   EXPECT_GE(copies[1] - copies[0], 150ms) << "not a resend storm";
-  for (size_t i = 1; i < 3; ++i) EXPECT_LT(copies[i] - copies[i - 1], 3s) << "resend " << i;
-  EXPECT_LT(Clock::now() - t0, 20s);
+  for (size_t i = 1; i < 3; ++i) EXPECT_LT(copies[i] - copies[i - 1], testing::Scaled(3s)) << "resend " << i;
+  EXPECT_LT(Clock::now() - t0, testing::Scaled(20s));
 }
 
 // A client and a plan writer in one participant: plans written here reach the client as a
@@ -420,7 +421,7 @@ TEST(TlqrClient, DiscoveryTimeoutFailsWithAClearMessageAndExitCode) {
   EXPECT_EQ(WEXITSTATUS(status), ExitCode(Status::kTimeout)) << text;
   EXPECT_NE(text.find("no tlqr_server found in DDS domain"), std::string::npos) << text;
   EXPECT_NE(text.find("within 300 ms"), std::string::npos) << text;
-  EXPECT_LT(Clock::now() - t0, 30s) << "gave up only at the request timeout";
+  EXPECT_LT(Clock::now() - t0, testing::Scaled(30s)) << "gave up only at the request timeout";
 }
 
 }  // namespace

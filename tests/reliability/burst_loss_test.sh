@@ -7,9 +7,14 @@
 # the next one to the same client and never retransmitted (32-41 of 200 lost at 20 %).
 # A reply the server gave up when its writer stayed full (dds_write: Timeout, about one run
 # in six on 2026-12-17, in the code of that morning too) was lost; the server now writes it
-# again (server.cpp WriteAgainWhileFull). Known, not understood: in about one run in ten a
-# reply still never comes, with no error at the server (docs/benchmarks.md "Reliability").
-# The server is stopped by pid in the trap.
+# again (WriteAgainWhileFull). The first replies were lost in about one run in ten, with no
+# error at the server: they were written before the server's plan writer had matched the
+# client's plan reader (discovery runs each way on its own; the loss slows it), and a
+# transient-local writer gives a reader it matches later only the latest plan per client.
+# The server now holds a reply until that match (docs/protocol.md, "Pitfalls"; test
+# reliability.late_plan_reader). On failure the script says, for each lost reply, whether
+# the server never received the request, received it and wrote nothing, or wrote the reply.
+# Run it many times with tools/loop.sh. The server is stopped by pid in the trap.
 #   burst_loss_test.sh --server BIN --load-gen BIN --config XML --domain N --log-dir DIR --request REQ
 set -euo pipefail
 while [ $# -gt 0 ]; do

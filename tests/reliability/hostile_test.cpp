@@ -21,6 +21,7 @@
 #include "tlqr/dds/topics.hpp"
 #include "tlqr/types/limits.hpp"
 #include "support/harness.hpp"
+#include "time_scale.hpp"
 
 namespace tlqr::reliability {
 namespace {
@@ -53,7 +54,7 @@ class Service : public ::testing::Environment {
     // The well-behaved client was served throughout, with correct plans only.
     EXPECT_GE(good_ok.load(), 10) << "the well-behaved client got too few plans";
     EXPECT_EQ(good_bad.load(), 0) << good_failure;
-    EXPECT_LT(good_worst_ms.load(), 5000.0) << "a good request waited too long";
+    EXPECT_LT(good_worst_ms.load(), 5000.0 * tlqr::testing::TimeScale()) << "a good request waited too long";
     std::printf("well-behaved client: %d correct plans, worst round trip %.1f ms\n",
                 good_ok.load(), good_worst_ms.load());
     // Nothing reached the server that killed it.

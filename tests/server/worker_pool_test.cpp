@@ -17,6 +17,7 @@
 
 #include "scenarios.hpp"
 #include "tlqr/server/worker_pool.hpp"
+#include "time_scale.hpp"
 
 namespace tlqr::server {
 namespace {
@@ -206,7 +207,7 @@ TEST(WorkerPool, OneBoundedQueueForInProcessAndWorkerJobs) {
   int refused = 0;
   for (int i = 0; i < 3; ++i) refused += !pool.Submit(Job(testing::PaperRequest()), record);
   refused += !pool.Submit(Job(ipopt), record);
-  EXPECT_LT(Clock::now() - t0, 1s) << "Submit never blocks";
+  EXPECT_LT(Clock::now() - t0, testing::Scaled(1s)) << "Submit never blocks";
   EXPECT_GE(refused, 3);
   EXPECT_LE(pool.queued(), 2);
   release.set_value();
@@ -227,7 +228,7 @@ TEST(WorkerPool, InProcessJobPastItsDeadlineIsATimeout) {
   const auto t0 = Clock::now();
   const Plan late = SolveVia(pool, Job(big, 5ms));  // the solve itself runs out of time
   EXPECT_EQ(late.status, Status::kTimeout) << late.message;
-  EXPECT_LT(Clock::now() - t0, 5s);
+  EXPECT_LT(Clock::now() - t0, testing::Scaled(5s));
 }
 
 TEST(WorkerPool, DrainAnswersEveryQueuedAndRunningJobOfBothKinds) {

@@ -16,6 +16,7 @@
 #include "dds_domain.hpp"
 #include "integration/process.hpp"
 #include "rng.hpp"
+#include "time_scale.hpp"
 
 namespace tlqr::dds {
 namespace {
@@ -110,7 +111,7 @@ TEST_F(Endpoint, GuardConditionWakesAWaitingThread) {
   t.join();
   ASSERT_EQ(woke.size(), 1u);
   EXPECT_EQ(woke[0], 7);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, tlqr::testing::Scaled(5s));
   EXPECT_TRUE(guard.triggered());
 }
 
