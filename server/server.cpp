@@ -209,13 +209,20 @@ struct Server::Impl {
 
   /// Whether the plan writer has matched a plan reader of participant `sender` (who sent
   /// the request). Participants seen matched are remembered (a lookup per reply otherwise).
-  bool RequesterMatched(const std::string& sender) {
+  /// `refresh`: ask DDS when `sender` is not known matched yet (else only what is known).
+  bool RequesterMatched(const std::string& sender, bool refresh = true) {
     if (sender.empty()) return true;  // an older client, or unknown: nothing to wait for
     std::lock_guard lock(matched_mutex);
     if (matched_requesters.count(sender)) return true;
+    if (!refresh) return false;
+    RefreshMatchedLocked();
+    return matched_requesters.count(sender) > 0;
+  }
+
+  /// Learns the participants of the plan readers matched now (matched_mutex held).
+  void RefreshMatchedLocked() {
     if (matched_requesters.size() > kMaxMatchedRequesters) matched_requesters.clear();
     for (auto& p : plans.MatchedReaderParticipants()) matched_requesters.insert(std::move(p));
-    return matched_requesters.count(sender) > 0;
   }
 
   /// Writes a plan and records it in this server's own store (its plan reader does not get
@@ -258,10 +265,14 @@ struct Server::Impl {
       waiting.swap(awaiting_match);
     }
     const auto now = Clock::now();
+    {
+      std::lock_guard lock(matched_mutex);
+      RefreshMatchedLocked();  // one look at DDS for the whole pass
+    }
     std::vector<AwaitingMatch> still;
     for (auto& a : waiting) {
       const bool expired = now - a.since >= kRequesterMatchWait;
-      if (!all && !expired && !RequesterMatched(a.reply->requester)) {
+      if (!all && !expired && !RequesterMatched(a.reply->requester, /*refresh=*/false)) {
         still.push_back(std::move(a));
         continue;
       }

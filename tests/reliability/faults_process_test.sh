@@ -49,7 +49,13 @@ for i in 1 2 3 4; do
   clients+=("$!")
   pids+=("$!")
 done
-sleep 3
+# The kill comes once every client has had an answer (mid-run, on an event, not after a
+# guessed time); the bound scales with TLQR_TEST_TIME_SCALE.
+t0=$SECONDS
+until [ "$(for i in 1 2 3 4; do [ -s "$log_dir/kill-client$i.jsonl" ] && echo x; done | wc -l)" = 4 ]; do
+  [ $((SECONDS - t0)) -lt $((30 * ${TLQR_TEST_TIME_SCALE:-1})) ] || { echo "FAIL - the clients got no first answer"; exit 1; }
+  sleep 0.1
+done
 old_workers=$(pgrep -P "$server_pid" | tr '\n' ' ')
 kill_ms=$(now_ms)
 kill -KILL "$server_pid"
