@@ -27,6 +27,7 @@ while [ $# -gt 0 ]; do
 done
 loss=${TLQR_LOSS_PERMILLE:-200}
 mkdir -p "$log_dir"
+rm -f "$log_dir/burst_loss.json" "$log_dir/trace.txt"  # never report an earlier run's figures
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/support/lib.sh"
 tlqr_stop_on_exit
 lossy="$log_dir/cyclonedds-lossy.xml"
