@@ -208,7 +208,7 @@ class RawWriter {
   }
   ~RawWriter() { dds_delete(writer_); }
   bool WaitForReader() const {
-    return dds::WaitForStatus(writer_, DDS_PUBLICATION_MATCHED_STATUS, 1, std::chrono::milliseconds(60000), [this] {
+    return dds::WaitForCount(1, std::chrono::milliseconds(60000), [this] {
       dds_publication_matched_status_t s{};
       dds_get_publication_matched_status(writer_, &s);
       return static_cast<int>(s.current_count);
