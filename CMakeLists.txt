@@ -39,6 +39,9 @@ add_subdirectory(transport)  # protocol rules and the DDS layer (never solves)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(examples/c_client)  # option TLQR_BUILD_EXAMPLES (ON) inside
+if(TLQR_BUILD_TESTS OR TLQR_BUILD_BENCH)
+  add_subdirectory(testkit)  # what tests and benches share: requests, processes, load_gen
+endif()
 if(TLQR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -6,8 +6,7 @@ target_link_libraries(eval_bench PRIVATE tlqr_runtime tlqr_eval tlqr_warnings)
 
 # The DDS service: plan latency, throughput, replan reaction, raw DDS round trips.
 add_executable(service_bench service_bench.cpp)
-target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
-target_link_libraries(service_bench PRIVATE tlqr_client_lib tlqr_runtime CLI11::CLI11 tlqr_warnings)
+target_link_libraries(service_bench PRIVATE tlqr_client_lib tlqr_process tlqr_runtime CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(service_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(service_bench tlqr_server)
 
@@ -18,19 +17,15 @@ target_link_libraries(core_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
 # Both trajectory-optimizer backends: cold / warm solve time and iterations vs K, TV-LQR
 # gains vs K, peak RSS.
 add_executable(solver_bench solver_bench.cpp)
-target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
-target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_scenarios tlqr_warnings)
 
 # Scale-out: plans/s with 1 and 2 servers, takeover time after a kill.
 add_executable(scaleout_bench scaleout_bench.cpp)
-target_include_directories(scaleout_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration
-                           ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(scaleout_bench PRIVATE tlqr_client_lib CLI11::CLI11 tlqr_warnings)
+target_link_libraries(scaleout_bench PRIVATE tlqr_client_lib tlqr_harness tlqr_process tlqr_scenarios CLI11::CLI11 tlqr_warnings)
 target_compile_definitions(scaleout_bench PRIVATE TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>")
 add_dependencies(scaleout_bench tlqr_server)
 
 # The multi-start strategy against a reference search of pure random starts, several
 # scenarios and models (evidence that it is not tuned to the paper scenario).
 add_executable(start_search start_search.cpp)
-target_link_libraries(start_search PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
-target_include_directories(start_search PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(start_search PRIVATE tlqr_runtime tlqr_core tlqr_scenarios tlqr_warnings)

@@ -18,9 +18,9 @@
 
 #include "tlqr/client/client.hpp"
 #include "tlqr/protocol/membership.hpp"
-#include "live_servers.hpp"
-#include "process.hpp"
-#include "scenarios.hpp"
+#include "tlqr/harness/live_servers.hpp"
+#include "tlqr/process/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace {
 

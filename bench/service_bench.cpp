@@ -38,7 +38,7 @@
 #include "tlqr/client/client.hpp"
 #include "tlqr/dds/mapping.hpp"
 #include "tlqr/dds/topics.hpp"
-#include "process.hpp"
+#include "tlqr/process/process.hpp"
 #include "tlqr/runtime/heap.hpp"
 
 namespace {

@@ -1,5 +1,5 @@
 # tlqr_add_library(<name> LAYER <layer> SOURCES <src>... [HEADERS <hdr>...]
-#                  [PUBLIC <lib>...] [PRIVATE <lib>...])
+#                  [PUBLIC <lib>...] [PRIVATE <lib>...] [INTERNAL])
 #
 # One library of one layer. Its headers sit beside its sources; the build gives the target an
 # include root of its own, <build>/include/<name>, holding only this layer's headers as
@@ -7,9 +7,10 @@
 # those of the libraries it links: including a layer it does not link fails to compile.
 # tests/layers/check_layers.py checks the same rule on the text of every #include.
 # HEADERS defaults to every *.hpp and *.inc of the source folder. Installed as
-# include/tlqr/<layer>/ with the target in the tlqr export set (cmake/TlqrInstall.cmake).
+# include/tlqr/<layer>/ with the target in the tlqr export set (cmake/TlqrInstall.cmake),
+# unless INTERNAL (the libraries that only the tests and benches use: testkit/).
 function(tlqr_add_library name)
-  cmake_parse_arguments(A "" "LAYER" "SOURCES;HEADERS;PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(A "INTERNAL" "LAYER" "SOURCES;HEADERS;PUBLIC;PRIVATE" ${ARGN})
   if(NOT A_HEADERS)
     file(GLOB A_HEADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
          ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.inc)
@@ -34,7 +35,9 @@ function(tlqr_add_library name)
   if(A_SOURCES)
     target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:tlqr_warnings> ${A_PRIVATE})
   endif()
-  set_property(GLOBAL APPEND PROPERTY TLQR_LIBRARIES ${name})
+  if(NOT A_INTERNAL)
+    set_property(GLOBAL APPEND PROPERTY TLQR_LIBRARIES ${name})
+  endif()
   set_property(TARGET ${name} PROPERTY TLQR_LAYER ${A_LAYER})
   list(TRANSFORM A_HEADERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
   set_property(TARGET ${name} PROPERTY TLQR_HEADERS ${A_HEADERS})

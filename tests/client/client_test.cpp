@@ -18,7 +18,7 @@
 #include "tlqr/protocol/membership.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "dds_domain.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr::client {
 namespace {

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "tlqr/protocol/membership.hpp"
-#include "live_servers.hpp"
+#include "tlqr/harness/live_servers.hpp"
 #include "service_fixture.hpp"
 
 namespace tlqr::testing {

@@ -10,8 +10,8 @@
 
 #include "tlqr/client/client.hpp"
 #include "dds_domain.hpp"
-#include "process.hpp"
-#include "scenarios.hpp"
+#include "tlqr/process/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr::testing {
 

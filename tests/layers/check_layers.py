@@ -32,7 +32,20 @@ ALLOWED = {
     "server": {"dds", "protocol", "planner", "replan", "runtime", "types"},
     "client": {"dds", "protocol", "planner", "replan", "sim", "lqr", "problem", "models",
                "types", "runtime", "io", "eval"},
+    # What tests and benches share (ordinary libraries, not installed).
+    "testkit/scenarios": {"types"},
+    "testkit/process": set(),
+    "testkit/harness": {"process", "scenarios", "client", "dds", "protocol", "planner", "optimizer", "replan",
+                        "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
+    "testkit": {"harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
+                "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
+    "bench": {"harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
+              "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
 }
+# Trees that may not use each other's files (an #include, or a path in CMake or a script):
+# the benches and the test kit use libraries, never a test source; the tests never a bench's.
+SEPARATE = {"bench": "tests", "testkit": "tests", "tests": "bench"}
+SOURCE_DIR = re.compile(r"\$\{(?:PROJECT_SOURCE_DIR|CMAKE_SOURCE_DIR|tlqr_SOURCE_DIR)\}/([A-Za-z_]+)")
 # The layer name under tlqr/ of each folder.
 LAYER = {folder: folder.split("/")[-1] for folder in ALLOWED}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
@@ -71,13 +84,39 @@ def violations(root: pathlib.Path):
                     yield f"{where}: project headers are included as tlqr/<layer>/<file>"
 
 
+def crossings(root: pathlib.Path):
+    """Files of one tree that use another's (SEPARATE)."""
+    for tree, other in SEPARATE.items():
+        for path in sorted((root / tree).rglob("*")):
+            if not path.is_file() or path.relative_to(root).parts[:2] == ("tests", "layers"):
+                continue
+            kind = path.suffix if path.name != "CMakeLists.txt" else ".cmake"
+            if kind not in (".hpp", ".cpp", ".inc", ".h", ".c", ".cmake", ".sh"):
+                continue
+            for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+                used = None
+                m = INCLUDE.match(line)
+                if m:
+                    inc = pathlib.PurePosixPath(m.group(1))
+                    target = (path.parent / inc).resolve() if ".." in inc.parts else None
+                    if inc.parts[0] == other or (target and (root / other) in target.parents):
+                        used = m.group(1)
+                elif kind in (".cmake", ".sh"):
+                    for d in SOURCE_DIR.findall(line):
+                        if d == other:
+                            used = line.strip()
+                if used:
+                    yield f"{path.relative_to(root)}:{n}: {tree}/ may not use files of {other}/ " \
+                          f"({used}); move what both need into a library (testkit/)"
+
+
 def main() -> int:
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
     missing = [f for f in ALLOWED if not (root / f).is_dir()]
     if missing:
         print("check_layers: missing folders: " + ", ".join(missing))
         return 1
-    found = list(violations(root))
+    found = list(violations(root)) + list(crossings(root))
     for v in found:
         print(v)
     print(f"check_layers: {len(found)} violation(s) in {len(ALLOWED)} folders")

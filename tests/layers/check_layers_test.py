@@ -9,7 +9,7 @@ import sys
 import tempfile
 
 checker, repo = sys.argv[1], pathlib.Path(sys.argv[2])
-folders = ["core", "io", "runtime", "transport", "server", "client"]
+folders = ["core", "io", "runtime", "transport", "server", "client", "testkit", "bench", "tests"]
 
 
 def run(root):
@@ -29,6 +29,13 @@ with tempfile.TemporaryDirectory() as tmp:
         "core/types/planted.hpp": ('#include "../models/model.hpp"\n', "a relative path"),
         "io/planted.cpp": ('#include "optimizer/problem.hpp"\n', "included as tlqr/<layer>/<file>"),
         "core/lqr/planted.cpp": ('#include "tlqr/nosuchlayer/x.hpp"\n', "no layer 'nosuchlayer'"),
+        "bench/planted.cpp": ('#include "tests/support/scenarios.hpp"\n', "bench/ may not use files of tests/"),
+        "bench/planted.cmake": ('target_include_directories(b PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)\n',
+                                "bench/ may not use files of tests/"),
+        "testkit/harness/planted.cpp": ('#include "../../tests/support/rng.hpp"\n',
+                                        "testkit/ may not use files of tests/"),
+        "tests/reliability/planted.cmake": ('add_executable(g ${PROJECT_SOURCE_DIR}/bench/load_gen.cpp)\n',
+                                            "tests/ may not use files of bench/"),
     }
     for path, (line, expected) in plants.items():
         (root / path).write_text(line)

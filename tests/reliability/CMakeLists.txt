@@ -7,11 +7,8 @@ if(TLQR_FUZZ_BUILD)
   return()  # the clang configuration builds only the fuzz target
 endif()
 
-# What the DDS tests share: child processes by pid, the reference request, a plan spy.
-add_library(tlqr_reliability_support STATIC support/process.cpp support/harness.cpp)
-target_include_directories(tlqr_reliability_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(tlqr_reliability_support PUBLIC tlqr_client_lib tlqr_dds tlqr_core
-                      PRIVATE tlqr_warnings)
+# What the DDS tests share (child processes by pid, the reference request, a plan spy) is
+# the harness library of testkit/.
 
 set(rel_config ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml)
 set(rel_logs ${CMAKE_CURRENT_BINARY_DIR}/logs)
@@ -19,19 +16,17 @@ file(MAKE_DIRECTORY ${rel_logs})
 
 # Hostile input over DDS: one ctest test (one server for the whole suite).
 add_executable(hostile_test hostile_test.cpp)
-target_link_libraries(hostile_test PRIVATE tlqr_reliability_support GTest::gtest tlqr_warnings)
+target_link_libraries(hostile_test PRIVATE tlqr_harness GTest::gtest tlqr_warnings)
 add_test(NAME reliability.hostile_input COMMAND hostile_test)
 set_tests_properties(reliability.hostile_input PROPERTIES
   LABELS reliability TIMEOUT 300
   ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_DOMAIN=171;TLQR_LOG_DIR=${rel_logs}")
 
-# The load generator (bench/load_gen.cpp; built here with the reliability support library).
-add_executable(load_gen ${PROJECT_SOURCE_DIR}/bench/load_gen.cpp)
-target_link_libraries(load_gen PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+# The load generator is testkit/'s load_gen.
 
 # DDS Security: PKI made at test time (tools/security/make-pki.sh), a secured server, probes.
 add_executable(rel_probe probe.cpp)
-target_link_libraries(rel_probe PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+target_link_libraries(rel_probe PRIVATE tlqr_harness tlqr_json CLI11::CLI11 tlqr_warnings)
 add_test(NAME reliability.security
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh
           --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>

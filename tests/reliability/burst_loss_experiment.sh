@@ -5,7 +5,7 @@
 # With the old plan writer (reliable KEEP_LAST(1) per client id) a reply not yet acknowledged was
 # replaced by the next reply to the same client and never retransmitted: 41 of 200 never arrived.
 #   burst_loss_experiment.sh BUILD_DIR     (root; BUILD_DIR has server/tlqr_server and
-#                                           tests/reliability/load_gen)
+#                                           testkit/load_gen)
 set -euo pipefail
 B=$(cd "$1" && pwd)
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -21,6 +21,6 @@ netns_cyclone_config "$cfg" "burst-$$"
 netns_spawn srv /dev/null "$B/server/tlqr_server" --dds-config "$cfg" --workers 2 --queue-capacity 4 --log-level warn
 sleep 2
 netns_loss cli 20
-netns_exec cli "$B/tests/reliability/load_gen" --clients 1 --rate 50 --duration-s 4 --timeout-ms 15000 \
+netns_exec cli "$B/testkit/load_gen" --clients 1 --rate 50 --duration-s 4 --timeout-ms 15000 \
   --request "$here/load-request.json" --dds-config "$cfg" || true
 echo "dropped packets: $(netns_loss_dropped cli)"

@@ -20,7 +20,7 @@
 #include "tlqr/dds/qos.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "tlqr/types/limits.hpp"
-#include "support/harness.hpp"
+#include "tlqr/harness/harness.hpp"
 
 namespace tlqr::reliability {
 namespace {

@@ -27,7 +27,7 @@
 #include "tlqr/dds/qos.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "tlqr/io/json_io.hpp"
-#include "support/harness.hpp"
+#include "tlqr/harness/harness.hpp"
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/server/worker_pool.hpp"
 
 namespace tlqr::server {

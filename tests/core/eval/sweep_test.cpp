@@ -10,7 +10,7 @@
 #include "tlqr/eval/sweep_fits.hpp"
 #include "tlqr/lqr/tracking_tube.hpp"
 #include "tlqr/planner/planner.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {

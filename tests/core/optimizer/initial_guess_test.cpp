@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "tlqr/optimizer/initial_guess.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {

@@ -5,7 +5,7 @@
 #include "tlqr/optimizer/initial_guess.hpp"
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "plan_checks.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {

@@ -18,7 +18,7 @@
 #include "tlqr/optimizer/riccati_ipm.hpp"
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "plan_checks.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 // Counts heap allocations so that a test can check the solver's iterations allocate nothing.
 namespace {

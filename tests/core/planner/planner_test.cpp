@@ -9,7 +9,7 @@
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "plan_checks.hpp"
 #include "tlqr/planner/planner.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {

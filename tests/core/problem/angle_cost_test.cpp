@@ -7,7 +7,7 @@
 #include <string>
 
 #include "plan_checks.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/optimizer/initial_guess.hpp"
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "tlqr/planner/planner.hpp"

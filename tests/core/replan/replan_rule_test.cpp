@@ -9,7 +9,7 @@
 #include "tlqr/eval/sweep.hpp"
 #include "tlqr/lqr/tracking_tube.hpp"
 #include "tlqr/planner/planner.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {

@@ -3,7 +3,7 @@
 
 #include "tlqr/problem/problem.hpp"
 #include "tlqr/planner/planner.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/sim/simulator.hpp"
 
 namespace tlqr {

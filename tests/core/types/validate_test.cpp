@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "tlqr/planner/planner.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/types/limits.hpp"
 #include "tlqr/types/validate.hpp"
 

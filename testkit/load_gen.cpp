@@ -30,8 +30,8 @@
 
 #include "tlqr/client/client.hpp"
 #include "tlqr/io/json_io.hpp"
-#include "support/harness.hpp"
-#include "support/process.hpp"
+#include "tlqr/harness/harness.hpp"
+#include "tlqr/process/child_process.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include "tlqr/dds/mapping.hpp"
 #include "tlqr/dds/qos.hpp"
 #include "tlqr/dds/topics.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/dds/waitset.hpp"
 #include "tlqr/problem/problem.hpp"
 

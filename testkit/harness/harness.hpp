@@ -11,7 +11,7 @@
 
 #include "tlqr/protocol/messages.hpp"
 #include "tlqr/dds/participant.hpp"
-#include "process.hpp"
+#include "tlqr/process/child_process.hpp"
 #include "tlqr/types/request.hpp"
 
 namespace tlqr::reliability {
