@@ -2,7 +2,8 @@
 find_package(tomlplusplus REQUIRED)
 
 tlqr_add_library(tlqr_server_lib LAYER server
-  SOURCES codec.cpp config.cpp monitor.cpp plan_store.cpp request_cache.cpp server.cpp signals.cpp worker.cpp worker_pool.cpp
+  SOURCES codec.cpp config.cpp dispatch.cpp intake.cpp monitor.cpp monitor_link.cpp plan_store.cpp reply.cpp
+          request_cache.cpp server.cpp signals.cpp worker.cpp worker_pool.cpp
   PUBLIC tlqr_dds tlqr_planner tlqr_replan spdlog::spdlog Threads::Threads
   PRIVATE tlqr_runtime tomlplusplus::tomlplusplus)
 

@@ -281,7 +281,10 @@ std::string EncodeJob(const SolveJob& job) {
   Encoder<> e;
   e.Raw(kJobTag);
   e.Raw(static_cast<std::int64_t>(job.deadline.time_since_epoch().count()));
-  e.Put(job.request);
+  e.Raw(static_cast<std::uint8_t>(job.valid ? 1 : 0));
+  e.Put(job.get());
+  e.Raw(static_cast<std::uint8_t>(job.hand_over ? 1 : 0));
+  if (job.hand_over) e.Put(*job.hand_over);
   return e.take();
 }
 
@@ -291,8 +294,16 @@ SolveJob DecodeJob(std::string_view bytes) {
   SolveJob job;
   job.deadline = std::chrono::steady_clock::time_point(
       std::chrono::steady_clock::duration(d.Raw<std::int64_t>()));
+  const bool validated = d.Raw<std::uint8_t>() != 0;
   d.Get(job.request);
+  if (d.Raw<std::uint8_t>() != 0) {
+    auto h = std::make_shared<HandOver>();
+    d.Get(*h);
+    job.hand_over = std::move(h);
+  }
   d.ExpectEnd();
+  // Validated by the front that sent it: only its problem is built here.
+  if (validated) job.valid = TrustValidated(std::move(job.request));
   return job;
 }
 

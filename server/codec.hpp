@@ -7,11 +7,13 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "tlqr/planner/planner.hpp"
 #include "tlqr/types/plan.hpp"
 #include "tlqr/types/request.hpp"
 
@@ -37,11 +39,21 @@ std::string EncodePlan(const Plan& plan);
 /// @throws CodecError
 Plan DecodePlan(std::string_view bytes);
 
-/// A job for a worker: the request and its absolute deadline on the system-wide monotonic
+/// A job for a solver: the request and its absolute deadline on the system-wide monotonic
 /// clock (steady_clock is CLOCK_MONOTONIC on Linux, shared by all processes).
 struct SolveJob {
+  /// The request as given, when `valid` is not set: the solver validates it (the monitor's
+  /// replans). Unused when `valid` is set.
   Request request;
   std::chrono::steady_clock::time_point deadline;
+  /// The request validated once, at intake, with its problem built: no solver checks it
+  /// again (a worker process rebuilds only the problem: TrustValidated()).
+  std::shared_ptr<const ValidRequest> valid = {};
+  /// Set when an in-process solver thread handed the job on to a worker (it needs Ipopt):
+  /// what that thread's planner solved already, so the worker continues from there.
+  std::shared_ptr<const HandOver> hand_over = {};
+
+  const Request& get() const { return valid ? valid->request() : request; }
 };
 std::string EncodeJob(const SolveJob& job);
 SolveJob DecodeJob(std::string_view bytes);

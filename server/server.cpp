@@ -7,15 +7,16 @@
 #include <set>
 #include <stdexcept>
 
-#include "codec.hpp"
+#include "dispatch.hpp"
+#include "intake.hpp"
+#include "monitor_link.hpp"
+#include "reply.hpp"
 #include "tlqr/dds/mapping.hpp"
 #include "tlqr/dds/server_directory.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "monitor.hpp"
 #include "plan_store.hpp"
-#include "tlqr/planner/planner.hpp"
 #include "tlqr/types/limits.hpp"
-#include "tlqr/types/validate.hpp"
 #include "request_cache.hpp"
 #include "tlqr/runtime/version.hpp"
 
@@ -24,24 +25,6 @@ namespace tlqr::server {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr dds_attach_t kStop = 2, kPlans = 3, kStatus = 4, kDeferred = 5;
-
-/// True on a thread that holds Impl::intake (see there).
-thread_local bool t_in_intake = false;
-
-/// How a reply touches the idempotency cache.
-enum class Keep {
-  kCache,   ///< the answer to this request: a retry gets it again
-  kForget,  ///< transient (busy, internal error): a retry is handled anew
-  kBypass,  ///< not about the cached request (an id reused with other content)
-};
-
-/// A request refused before it reaches a solver.
-struct Rejection : std::runtime_error {
-  Rejection(Status s, const std::string& message, Keep k = Keep::kCache)
-      : std::runtime_error(message), status(s), keep(k) {}
-  Status status;
-  Keep keep;
-};
 }  // namespace
 
 struct Server::Impl {
@@ -58,19 +41,24 @@ struct Server::Impl {
   dds::ServerDirectory directory;          // the live servers
   dds::GuardCondition stop;
   // Requests are taken on Cyclone's delivering thread (a request listener: no wake-up of a
-  // thread of ours before the solver's). Intake (taking plans, statuses and requests, and
-  // judging them) runs under `intake`, there or on the main thread, never both at once, and
-  // in that order, so a retry's reply and a client's sticky owner are known before its
-  // request is judged. Plans are never written under `intake`: a write can wait for
-  // acknowledgements that Cyclone's receive thread, waiting for `intake`, would have to
-  // process. Those writes (refusals, repeated replies, takeovers) are deferred to the main
-  // thread; solved replies are written by the solver threads.
-  std::mutex intake;
-  std::mutex deferred_mutex;
-  std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> deferred;
+  // thread of ours before the solver's). Taking in (plans, statuses and requests, and
+  // judging them) runs under `intake_mutex`, there or on the main thread, never both at
+  // once, and in that order, so a retry's reply and a client's sticky owner are known before
+  // its request is judged. Plans are never written under `intake_mutex`: a write can wait
+  // for acknowledgements that Cyclone's receive thread, waiting for the mutex, would have to
+  // process. So a DDS request's job carries two sinks (ReplyTo): `deferred` for what is
+  // answered while it is taken in (refusals, repeated replies; also takeovers), written by
+  // the main thread, and `writer` for its solved reply, written by the solver thread.
+  std::mutex intake_mutex;
   dds::GuardCondition deferred_ready;
+  std::shared_ptr<ReplySink> writer;          // writes to the plan topic now (WritePlan)
+  std::shared_ptr<DeferredReplies> deferred;  // flushed to `writer` by the main thread
+  ReplyTo dds_reply;                          // {deferred, writer}
   RequestCache cache;
   PlanStore store;
+  Replier replier;
+  Dispatch dispatch;
+  Intake intake;
   std::mutex written_mutex;
   std::map<std::string, Clock::time_point> written;  // clients this server's writer holds
   std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
@@ -84,12 +72,11 @@ struct Server::Impl {
   double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
   std::atomic<bool> draining{false};
-  std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
-      ignored_total{0}, dropped_total{0}, unknown_target_total{0};
+  std::atomic<std::uint64_t> replies_total{0}, ignored_total{0}, unknown_target_total{0};
   // Requests addressed to a server that is not live in this server's view (a mistyped or
   // stale target, a server that died or is monitor-only), by (client id, request id): held
   // for one lease, since the target may be a server whose status has not reached this one
-  // yet, then answered by the client's owner (docs/protocol.md "Routing"). Under `intake`.
+  // yet, then answered by the client's owner (docs/protocol.md "Routing"). Under `intake_mutex`.
   struct Held {
     std::shared_ptr<const dds::RequestMessage> request;
     Clock::time_point since;  ///< the first copy's arrival
@@ -113,25 +100,31 @@ struct Server::Impl {
         directory(participant),
         stop(participant),
         deferred_ready(participant),
-        cache(config.cache_entries, config.cache_bytes) {
-    if (config.monitor.enabled || config.monitor_only) {
-      monitor = std::make_unique<ReplanMonitor>(
-          participant, config.monitor,
-          [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
-          [this] { return pool->solves(); }, config.server_id,
-          [this](const dds::PlanMessage& current) {
-            return config.monitor_only || Owner(current.client_id, current.server_id) == config.server_id;
-          },
-          [this](const dds::PlanMessage& revision) { store.Add(revision, Clock::now()); });
-    }
+        writer(std::make_shared<FunctionSink>(
+            [this](std::shared_ptr<const dds::PlanMessage> m, const char* what) { WritePlan(m, what); })),
+        deferred(std::make_shared<DeferredReplies>([this] { deferred_ready.Trigger(); })),
+        dds_reply{deferred, writer},
+        cache(config.cache_entries, config.cache_bytes),
+        replier({config.server_id, config.monitor.default_threshold, [this] { return pool->solves(); },
+                 [this](const std::shared_ptr<const dds::PlanMessage>& reply) {
+                   if (monitor) monitor->Follow(reply);
+                 }},
+                cache),
+        dispatch({config.server_id,
+                  [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
+                  [this] { return pool->capacity(); }},
+                 replier, cache, store),
+        intake({config.default_deadline_ms, [this] { return draining.load(); }}, cache, store, replier, dispatch) {
+    monitor = LinkMonitor(participant, config, *pool, store,
+                          [this](const std::string& client_id, const std::string& sticky) {
+                            return Owner(client_id, sticky);
+                          });
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
     spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
                  config.server_id, config.monitor_only ? "monitor only" : "planning service",
                  participant.domain(), participant.config_source(), pool->workers(),
                  monitor ? "on" : "off");
   }
-
-  std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
 
   /// The ownership rule of membership.hpp over the live servers, this one included while it
   /// serves (its own status may not have come back yet).
@@ -196,17 +189,10 @@ struct Server::Impl {
     }
   }
 
-  /// Writes a plan and records it in this server's own store (its plan reader does not get
-  /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
-  void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
-    if (t_in_intake) {
-      {
-        std::lock_guard lock(deferred_mutex);
-        deferred.emplace_back(m, what);
-      }
-      deferred_ready.Trigger();
-      return;
-    }
+  /// Writes a plan now and records it in this server's own store (its plan reader does not
+  /// get this participant's plans back: no local delivery, wake-up and copy on the reply
+  /// path). Never under `intake_mutex` (see there): the sink `writer`.
+  void WritePlan(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
     const auto now = Clock::now();
     {
       std::lock_guard lock(written_mutex);
@@ -219,186 +205,20 @@ struct Server::Impl {
                   ToString(m->plan.status), m->plan.plan_id, m->target_epoch);
   }
 
-  /// A copy of a plan that exists (a retry's cached reply, another server's reply, an
-  /// orphan) republished by this server: it names this server as publisher and, for a
-  /// reply, the target epoch of the request it now answers.
-  std::shared_ptr<const dds::PlanMessage> Restamp(const dds::PlanMessage& existing, int epoch) const {
-    auto copy = std::make_shared<dds::PlanMessage>(existing);
-    copy->target_epoch = std::max(existing.target_epoch, epoch);
-    copy->publisher = config.server_id;
-    return copy;
-  }
-
-  /// Fencing (docs/protocol.md): the target epoch a solved reply to `m` is published at, or nullopt
-  /// when the client has re-addressed the request to another server meanwhile (every
-  /// server reads every request sample), so this server's answer would be a stale one.
-  std::optional<int> StillMine(const dds::RequestMessage& m) const {
-    const auto a = store.Address(m.client_id, m.request_id);
-    if (!a || a->epoch <= m.target_epoch) return m.target_epoch;
-    if (a->target == config.server_id) return a->epoch;  // moved away and back to us
-    return std::nullopt;  // another server's, or an epoch known only from its answer
-  }
-
-  /// `echo`: the reply carries the request (for replanning: only requests that passed
-  /// validation and were solved, so a reply's size stays bounded whatever a request holds).
-  /// `note`: added to the message (a request answered for an unknown target).
-  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep, bool echo = false,
-             int epoch = -1, const std::string& note = {}) {
-    if (plan.status == Status::kBusy) ++busy_total;
-    // Never a NaN or an infinity in a reply (the planner already turns them into
-    // internal_error; this also covers a plan that did not come from it).
-    if (const std::string field = NonFiniteField(plan); !field.empty()) {
-      plan = Plan::Failure(Status::kInternalError,
-                           "server: the plan's " + field + " is not finite; retry, or change the request");
-      keep = keep == Keep::kBypass ? keep : Keep::kForget;
-      echo = false;
-    }
-    if (!note.empty()) plan.message = plan.message.empty() ? note : plan.message + " (" + note + ")";
-    plan.message = BoundMessage(std::move(plan.message));
-    plan.plan_id = NewPlanId();
-    plan.revision = 0;
-    plan.start_step = 0;
-    auto reply = std::make_shared<dds::PlanMessage>();
-    reply->client_id = m.client_id;
-    reply->request_id = m.request_id;
-    reply->plan = std::move(plan);
-    reply->replan_threshold = m.request.replan_threshold.value_or(config.monitor.default_threshold);
-    reply->server_id = config.server_id;
-    reply->solves_total = pool->solves();
-    if (echo) {
-      reply->request = m.request;
-      reply->request.warm_start.reset();
-    }
-    reply->requester = m.sender;
-    reply->target_epoch = epoch >= 0 ? epoch : m.target_epoch;
-    reply->publisher = config.server_id;
-    if (keep != Keep::kBypass &&
-        !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
-      spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
-      return;
-    }
-    // The in-process monitor learns the plan before the client can report on it (over the
-    // plan topic a fast client's first report could overtake it and be ignored).
-    if (monitor) monitor->Follow(reply);
-    Publish(reply);
-  }
-
-  /// The one place where a request becomes a reply (now, or when its solve finishes).
-  /// `note`: for the reply's message (UnknownTargetNote()).
+  /// A request this server answers (`note`: for the reply's message, UnknownTargetNote()).
   void OnRequest(std::shared_ptr<const dds::RequestMessage> m, const std::string& note = {}) {
-    ++requests_total;
-    try {
-      Admit(m, note);
-    } catch (const Rejection& r) {
-      Reply(*m, Plan::Failure(r.status, r.what()), r.keep, false, -1, note);
-    } catch (const std::exception& e) {
-      Reply(*m, Plan::Failure(Status::kInternalError, std::string("server: ") + e.what()), Keep::kForget,
-            false, -1, note);
-    }
+    intake.Submit(std::move(m), dds_reply, note);
   }
 
-  void Admit(const std::shared_ptr<const dds::RequestMessage>& m, const std::string& note) {
-    if (m->client_id.empty() || m->request_id.empty()) {
-      throw Rejection(Status::kInvalidRequest,
-                      "client_id, request_id: must not be empty; give every request an id",
-                      Keep::kBypass);
-    }
-    // A sample that breaks a rule of the wire (mapping.hpp): refused, not cached (a retry
-    // gets the same answer anyway, and the ids themselves may be what is wrong).
-    if (!m->refused.empty()) throw Rejection(Status::kInvalidRequest, m->refused, Keep::kBypass);
-    std::shared_ptr<const dds::PlanMessage> cached;
-    switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached)) {
-      case RequestCache::Lookup::kPending:
-        return;  // the reply to the first copy answers this retry too
-      case RequestCache::Lookup::kAnswered: {
-        // If the request was answered at a higher epoch meanwhile (it went to another
-        // server, which answered, and now comes back), that answer is the one that counts.
-        auto existing = store.Reply(m->client_id, m->request_id);
-        if (!existing || existing->target_epoch <= cached->target_epoch) existing = cached;
-        spdlog::debug("retry {}/{}: same reply again ({})", m->client_id, m->request_id,
-                      existing->plan.plan_id);
-        Publish(Restamp(*existing, m->target_epoch));
-        return;
-      }
-      case RequestCache::Lookup::kConflict:
-        throw Rejection(Status::kInvalidRequest,
-                        "request_id: " + Quote(m->request_id) +
-                            " was already used for a different request; use a new request id",
-                        Keep::kBypass);
-      case RequestCache::Lookup::kNew:
-        break;
-    }
-    // A retry that reaches a new owner (its first server died or left): the reply that is
-    // already on the plan topic is the answer; solving anew could give a different plan.
-    if (auto existing = store.Reply(m->client_id, m->request_id)) {
-      spdlog::info("retry {}/{}: republishing the reply of {} ({})", m->client_id, m->request_id,
-                   existing->server_id, existing->plan.plan_id);
-      if (cache.Finish(m->client_id, m->request_id, existing, true)) {
-        Publish(Restamp(*existing, m->target_epoch));
-      }
-      return;
-    }
-    if (draining) {
-      throw Rejection(Status::kBusy, "server is shutting down; retry (another server may answer)",
-                      Keep::kForget);
-    }
-    const StatusMessage valid = ValidateRequest(m->request);
-    if (!valid.ok()) throw Rejection(Status::kInvalidRequest, valid.message);
-    const double budget_ms = m->request.deadline_ms.value_or(config.default_deadline_ms);
-    const auto deadline = Clock::now() + std::chrono::microseconds(static_cast<long long>(budget_ms * 1000));
-    auto done = [this, m, note, received = Clock::now()](Plan plan) {
-      spdlog::debug("solved {}/{}: {:.3f} ms in the server, {:.3f} ms solving", m->client_id,
-                    m->request_id, std::chrono::duration<double, std::milli>(Clock::now() - received).count(),
-                    plan.details.solve_time_ms);
-      const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
-      // Fencing: the client may have moved the request to another server while this one
-      // solved it (e.g. this server was frozen or cut off past its lease): then that
-      // server's answer counts and this one is dropped, not published.
-      const auto epoch = StillMine(*m);
-      if (!epoch) {
-        ++dropped_total;
-        const auto a = store.Address(m->client_id, m->request_id);
-        spdlog::info("solved {}/{} dropped: the client re-addressed it to {} (target epoch {} > {})",
-                     m->client_id, m->request_id, a ? a->target : "?", a ? a->epoch : -1, m->target_epoch);
-        cache.Finish(m->client_id, m->request_id, nullptr, false);
-        return;
-      }
-      try {
-        Reply(*m, std::move(plan), keep, /*echo=*/true, *epoch, note);
-      } catch (const std::exception& e) {
-        spdlog::error("reply to {}/{} failed: {}", m->client_id, m->request_id, e.what());
-      }
-    };
-    if (!pool->Submit(SolveJob{m->request, deadline}, done)) {
-      throw Rejection(Status::kBusy,
-                      "server busy: " + std::to_string(pool->capacity()) +
-                          " requests already queued; retry later",
-                      Keep::kForget);
-    }
-    spdlog::debug("queued {}/{} (target epoch {})", m->client_id, m->request_id, m->target_epoch);
-  }
-
-  /// Writes what intake deferred (main thread, not under `intake`).
+  /// Writes what was answered while taken in (main thread, not under `intake_mutex`).
   void PublishDeferred() {
     deferred_ready.Reset();
-    std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> batch;
-    {
-      std::lock_guard lock(deferred_mutex);
-      batch.swap(deferred);
-    }
-    for (const auto& [m, what] : batch) {
-      try {
-        Publish(m, what);
-      } catch (const std::exception& e) {
-        spdlog::error("{} to {}/{} failed: {}", what, m->client_id, m->request_id, e.what());
-      }
-    }
+    deferred->Flush(*writer);
   }
 
-  /// Plans, membership, then requests (see `intake`); on any thread.
-  void Intake() {
-    std::lock_guard lock(intake);
-    t_in_intake = true;
+  /// Plans, membership, then requests (see `intake_mutex`); on any thread.
+  void TakeIn() {
+    std::lock_guard lock(intake_mutex);
     try {
       TakePlans();
       directory.Poll();
@@ -406,7 +226,6 @@ struct Server::Impl {
     } catch (const std::exception& e) {
       spdlog::error("intake: {}", e.what());
     }
-    t_in_intake = false;
   }
 
   void TakeRequests() {
@@ -443,7 +262,7 @@ struct Server::Impl {
     });
   }
 
-  /// A request for an unknown target (Route::kUnknownTarget; under `intake`).
+  /// A request for an unknown target (Route::kUnknownTarget; under `intake_mutex`).
   void Hold(const std::shared_ptr<const dds::RequestMessage>& m) {
     // Answered already (e.g. an earlier copy, released here): the owner answers a resend at
     // once, with that reply (Admit() republishes it).
@@ -462,10 +281,11 @@ struct Server::Impl {
     }
     if (held.size() >= kMaxHeld) {
       if (OwnerIsMe(m->client_id)) {
-        ++requests_total;
-        Reply(*m, Plan::Failure(Status::kBusy, "server busy: " + std::to_string(kMaxHeld) +
-                                                   " requests for unknown target servers wait already; retry later"),
-              Keep::kBypass, false, -1, UnknownTargetNote(m->target_server));
+        intake.Count();
+        replier.Refuse(*m, {Status::kBusy, "server busy: " + std::to_string(kMaxHeld) +
+                                               " requests for unknown target servers wait already; retry later",
+                            Keep::kBypass},
+                       *deferred, UnknownTargetNote(m->target_server));
       } else {
         ++ignored_total;
       }
@@ -478,7 +298,7 @@ struct Server::Impl {
 
   /// Held requests whose lease is over go to the client's owner; those whose target came
   /// up, that another server answered or that the client sent elsewhere are dropped.
-  /// Main thread, under `intake`.
+  /// Main thread, under `intake_mutex`.
   void ReleaseHeld() {
     const auto now = Clock::now();
     for (auto it = held.begin(); it != held.end();) {
@@ -563,7 +383,7 @@ struct Server::Impl {
       spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
                    p->plan.revision, p->server_id);
       try {
-        Publish(Restamp(*p, p->target_epoch), "republish");
+        deferred->Send(replier.Restamp(*p, p->target_epoch), "republish");
       } catch (const std::exception& e) {
         spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
       }
@@ -611,10 +431,10 @@ struct Server::Impl {
     s.queue_depth = pool->queued();
     s.queue_capacity = pool->capacity();
     s.in_flight = pool->running();
-    s.requests_total = requests_total;
+    s.requests_total = intake.requests_total();
     s.replies_total = replies_total;
     s.solves_total = pool->solves();
-    s.busy_total = busy_total;
+    s.busy_total = replier.busy_total();
     s.replans_total = monitor ? monitor->replans() : 0;
     s.draining = draining;
     s.accepts_requests = !config.monitor_only;
@@ -630,7 +450,7 @@ struct Server::Impl {
     s.load = s.workers > 0 ? static_cast<double>(s.queue_depth + s.in_flight) / s.workers : 0;
     s.clients = static_cast<int>(store.held());
     s.ignored_total = ignored_total;
-    s.fenced_total = store.fenced() + dropped_total + (monitor ? monitor->fenced() : 0);
+    s.fenced_total = store.fenced() + dispatch.dropped_total() + (monitor ? monitor->fenced() : 0);
     char host[256] = {};
     gethostname(host, sizeof host - 1);
     s.host = host;
@@ -654,23 +474,19 @@ int Server::Run() {
   waitset.Attach(s.directory.read_condition(), kStatus);
   waitset.Attach(s.deferred_ready.get(), kDeferred);
   waitset.Attach(s.stop.get(), kStop);
-  if (s.requests) s.requests->OnDataAvailable([&s] { s.Intake(); });
+  if (s.requests) s.requests->OnDataAvailable([&s] { s.TakeIn(); });
   auto adopt = [&s] {
-    std::lock_guard lock(s.intake);
-    t_in_intake = true;
+    std::lock_guard lock(s.intake_mutex);
     s.AdoptOrphans();
-    t_in_intake = false;
   };
   auto release = [&s] {
-    std::lock_guard lock(s.intake);
+    std::lock_guard lock(s.intake_mutex);
     if (s.held.empty()) return;
-    t_in_intake = true;
     try {
       s.ReleaseHeld();
     } catch (const std::exception& e) {
       spdlog::error("held requests: {}", e.what());
     }
-    t_in_intake = false;
   };
   auto next_status = Clock::now();
   std::uint64_t generation = s.directory.membership().generation();
@@ -685,7 +501,7 @@ int Server::Run() {
     }
     waitset.WaitUntil(next_status);
     s.CheckStall();
-    s.Intake();
+    s.TakeIn();
     if (const auto g = s.directory.membership().generation(); g != generation) {
       generation = g;
       adopt();
@@ -702,7 +518,7 @@ int Server::Run() {
   waitset.Detach(s.stop.get());
   while (Clock::now() < grace_end) {
     waitset.WaitUntil(grace_end);
-    s.Intake();
+    s.TakeIn();
     s.PublishDeferred();
   }
   if (s.requests) s.requests->StopListening();  // waits for an intake in progress
@@ -715,10 +531,10 @@ int Server::Run() {
   }
   spdlog::info("stopped: {} requests, {} replies, {} solves ({} in-process: {} woke a solver thread, "
                "{} missed polls), {} busy, {} left to other servers, {} for unknown targets answered, "
-               "{} solved replies dropped (fencing)", s.requests_total.load(), s.replies_total.load(),
+               "{} solved replies dropped (fencing)", s.intake.requests_total(), s.replies_total.load(),
                s.pool->solves(), s.pool->fast_solves(), s.pool->fast_wakeups(), s.pool->poll_misses(),
-               s.busy_total.load(), s.ignored_total.load(), s.unknown_target_total.load(),
-               s.dropped_total.load());
+               s.replier.busy_total(), s.ignored_total.load(), s.unknown_target_total.load(),
+               s.dispatch.dropped_total());
   return 0;
 }
 

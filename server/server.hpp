@@ -10,8 +10,9 @@
 /// Every request gets one reply, correlated by (client id, request id): a plan, or a
 /// status with a message: invalid_request (validator's message, or an id reused with other
 /// content), busy (queue full, or shutting down), timeout (deadline passed in the queue or
-/// in the solver), the solver's own status, internal_error (anything else). All of them are
-/// produced in one place, Server::OnRequest().
+/// in the solver), the solver's own status, internal_error (anything else). The request's
+/// way through the server's parts (intake.hpp, dispatch.hpp, reply.hpp, monitor_link.hpp):
+/// docs/development.md "The server's parts".
 
 #include <atomic>
 #include <memory>

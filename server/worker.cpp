@@ -57,7 +57,8 @@ int RunWorker(int fd, const PlannerConfig& config, int solver_nice) {
     Plan plan;
     try {
       const SolveJob job = DecodeJob(frame);
-      plan = planner.Solve(job.request, job.deadline);
+      plan = job.valid ? planner.Solve(*job.valid, job.deadline, job.hand_over.get())
+                       : planner.Solve(job.request, job.deadline);
     } catch (const std::exception& e) {
       plan = Plan::Failure(Status::kInternalError, std::string("worker: ") + e.what());
     }

@@ -81,7 +81,7 @@ bool WorkerPool::InProcess(const Request& r) const {
 }
 
 bool WorkerPool::Submit(SolveJob job, Done done) {
-  const bool fast = InProcess(job.request);
+  const bool fast = InProcess(job.get());
   Sleeper* wake = nullptr;
   {
     std::lock_guard lock(mutex_);
@@ -167,8 +167,20 @@ void WorkerPool::FastLoop(Sleeper& me) {
                            "deadline_ms: the request waited in the queue past its deadline; "
                            "give a larger deadline_ms or retry when the server is less busy");
     } else {
-      plan = planner.Solve(item.job.request, item.job.deadline);
+      plan = item.job.valid ? planner.Solve(*item.job.valid, item.job.deadline)
+                            : planner.Solve(item.job.request, item.job.deadline);
       hand_over = planner.NeedsIpopt();
+      if (hand_over) {
+        item.job.hand_over = planner.TakeHandOver();
+        // It passed the planner's validation (it got as far as the fallback).
+        if (!item.job.valid) {
+          try {
+            item.job.valid = TrustValidated(item.job.request);
+          } catch (const std::exception&) {
+            item.job.hand_over.reset();  // the worker then solves it from the start
+          }
+        }
+      }
     }
     if (!hand_over) {
       ++solves_;
@@ -180,8 +192,9 @@ void WorkerPool::FastLoop(Sleeper& me) {
       std::lock_guard lock(mutex_);
       wake_workers |= closed_;  // a worker thread may wait for the last in-process job to exit
       if (hand_over) {
-        // Solved again from scratch by a worker's planner (Riccati, then Ipopt for each
-        // initial guess the Riccati backend did not solve); it already waited, so it goes first.
+        // A worker's planner continues from what this one solved (the Riccati starts: the
+        // job carries them) with Ipopt for each initial guess the Riccati backend did not
+        // solve; it already waited, so it goes first.
         queue_.push_front(std::move(item));
       }
       --running_;

@@ -6,7 +6,9 @@
 /// frame encoding, one thread hand-off. Ipopt never runs in this process (Debian's MUMPS is
 /// sequential): a request for Ipopt goes to a worker; an "auto" request for which the Riccati
 /// backend fails on some initial guess (other than by timeout: Planner::NeedsIpopt) goes on to
-/// a worker, which solves it again exactly as it would have (Riccati, then Ipopt there).
+/// a worker with what the Riccati starts gave (SolveJob::hand_over): the worker's planner
+/// continues from there with the Ipopt fallback, to the plan a worker solving the request
+/// from the start would give.
 /// Submit() never blocks: a full queue (both kinds of job together) is refused at once.
 
 #include <atomic>

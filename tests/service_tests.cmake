@@ -17,6 +17,8 @@ tlqr_add_gtest(server_test
           ${_svc}/server/worker_pool_test.cpp
           ${_svc}/server/adaptive_poll_test.cpp
           ${_svc}/server/plan_store_test.cpp
+          ${_svc}/server/intake_test.cpp
+          ${_svc}/server/monitor_link_test.cpp
   LIBS tlqr_server_lib)
 target_compile_definitions(server_test PRIVATE
   TLQR_SERVER_EXAMPLE_TOML="${_svc}/../server/tlqr_server.example.toml"

@@ -41,7 +41,9 @@ int internal::SolverThreadsFor(int configured) {
   return std::clamp(hw, 1, kMaxSolverThreads);
 }
 
-StatusMessage ValidateRequest(const Request& request) {
+namespace {
+/// ValidateRequest(); `model` (when given) receives the model made to check the parameters.
+StatusMessage CheckRequest(const Request& request, std::shared_ptr<const Model>* model) {
   // Lengths first: every later message may quote a name (bounded by Quote() anyway).
   if (StatusMessage names = CheckNames(request); !names.ok()) return names;
   const ModelInfo* info = FindModelInfo(request.model);
@@ -58,11 +60,34 @@ StatusMessage ValidateRequest(const Request& request) {
                                          (known.empty() ? "none" : known)};
   }
   try {
-    MakeModel(request.model, request.model_params);
+    std::shared_ptr<const Model> made = MakeModel(request.model, request.model_params);
+    if (model) *model = std::move(made);
   } catch (const std::invalid_argument& e) {
     return {Status::kInvalidRequest, e.what()};
   }
   return Validate(request, ShapeOf(*info));
+}
+}  // namespace
+
+StatusMessage ValidateRequest(const Request& request) { return CheckRequest(request, nullptr); }
+
+StatusMessage ValidateRequest(const Request& request, std::shared_ptr<const ValidRequest>& valid) {
+  valid.reset();
+  std::shared_ptr<const Model> model;
+  StatusMessage checked = CheckRequest(request, &model);
+  if (!checked.ok()) return checked;
+  try {
+    auto problem = std::make_shared<const PlanningProblem>(BuildProblem(request, std::move(model)));
+    valid.reset(new ValidRequest(request, std::move(problem)));
+  } catch (const std::exception& e) {
+    return {Status::kInternalError, std::string("planner: ") + e.what()};
+  }
+  return checked;
+}
+
+std::shared_ptr<const ValidRequest> TrustValidated(Request request) {
+  auto problem = std::make_shared<const PlanningProblem>(BuildProblem(request));
+  return std::shared_ptr<const ValidRequest>(new ValidRequest(std::move(request), std::move(problem)));
 }
 
 
@@ -77,6 +102,8 @@ struct Planner::Impl {
   std::vector<std::unique_ptr<TrajectoryOptimizer>> riccati;  // one per pool worker
   std::atomic<long> solves{0};
   bool needs_ipopt = false;  // see Planner::NeedsIpopt()
+  std::shared_ptr<HandOver> hand_over;  // set with needs_ipopt
+  const HandOver* from = nullptr;       // the current solve continues from it
 
   struct Outcome {
     std::optional<SolveResult> result;  // unset: not tried (deadline)
@@ -118,7 +145,12 @@ struct Planner::Impl {
     const std::string primary = solver == "auto" ? config.auto_solver : solver;
     const int n = static_cast<int>(guesses.size());
     std::vector<Outcome> out(n);
-    SolveBatch(primary, problem, guesses, options, deadline, 0, out.data());
+    const bool resumed = from && solver == "auto" && primary != "ipopt" && static_cast<int>(from->starts.size()) == n;
+    if (resumed) {
+      Restore(*from, out);  // the first starts were solved by the planner that handed over
+    } else {
+      SolveBatch(primary, problem, guesses, options, deadline, 0, out.data());
+    }
     if (solver != "auto" || primary == "ipopt") return out;
     auto expired = [&](int i) { return i > 0 && deadline && Clock::now() > *deadline; };
     bool any_ok = false;
@@ -127,7 +159,8 @@ struct Planner::Impl {
       Outcome& o = out[i];
       if (!o.result || o.result->status == Status::kTimeout || expired(i)) continue;
       if (!config.ipopt) {
-        needs_ipopt = true;  // not the answer: the caller solves it elsewhere
+        needs_ipopt = true;  // not the answer: the caller solves it elsewhere, from here
+        hand_over = Capture(out);
         return out;
       }
       ++solves;
@@ -137,6 +170,48 @@ struct Planner::Impl {
       o.backend = "ipopt";
     }
     return out;
+  }
+
+  static std::shared_ptr<HandOver> Capture(const std::vector<Outcome>& out) {
+    auto h = std::make_shared<HandOver>();
+    for (const Outcome& o : out) {
+      HandOver::Start s;
+      if (o.result) {
+        const SolveResult& r = *o.result;
+        s.tried = true;
+        s.backend = o.backend;
+        s.status = r.status;
+        s.message = r.message;
+        s.states = r.traj.states;
+        s.controls = r.traj.controls;
+        s.cost = r.cost;
+        s.iterations = r.iterations;
+        s.solve_time_ms = r.solve_time_ms;
+        s.raw_code = r.raw_code;
+        s.raw_message = r.raw_message;
+      }
+      h->starts.push_back(std::move(s));
+    }
+    return h;
+  }
+
+  static void Restore(const HandOver& h, std::vector<Outcome>& out) {
+    for (size_t i = 0; i < out.size(); ++i) {
+      const HandOver::Start& s = h.starts[i];
+      if (!s.tried) continue;
+      SolveResult r;
+      r.status = s.status;
+      r.message = s.message;
+      r.traj.states = s.states;
+      r.traj.controls = s.controls;
+      r.cost = s.cost;
+      r.iterations = s.iterations;
+      r.solve_time_ms = s.solve_time_ms;
+      r.raw_code = s.raw_code;
+      r.raw_message = s.raw_message;
+      out[i].result = std::move(r);
+      out[i].backend = s.backend;
+    }
   }
 
   // The refinement moves (initial_guess.hpp): rounds of kMoveBatch time-shifted copies of
@@ -178,8 +253,11 @@ struct Planner::Impl {
     return best;
   }
 
-  Plan SolveValid(const Request& request, Clock::time_point t0,
+  Plan SolveValid(const Request& request, const PlanningProblem& problem, Clock::time_point t0,
                   std::optional<Clock::time_point> deadline);
+  /// The deadline, the solve and the finite check of Solve(), for a valid request.
+  Plan SolveChecked(const Request& request, const PlanningProblem* problem, Clock::time_point t0,
+                    std::optional<Clock::time_point> deadline);
 };
 
 Planner::Planner(PlannerConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
@@ -190,18 +268,48 @@ long Planner::solves() const { return impl_->solves; }
 
 bool Planner::NeedsIpopt() const { return impl_->needs_ipopt; }
 
+std::shared_ptr<const HandOver> Planner::TakeHandOver() { return std::move(impl_->hand_over); }
+
 Plan Planner::Solve(const Request& request, std::optional<Clock::time_point> deadline) {
   const auto t0 = Clock::now();
   impl_->needs_ipopt = false;
+  impl_->hand_over.reset();
   try {
     StatusMessage valid = ValidateRequest(request);
     if (!valid.ok()) return Plan::Failure(valid.status, std::move(valid.message));
-    const double budget_ms = request.deadline_ms.value_or(impl_->config.default_deadline_ms);
+    return impl_->SolveChecked(request, nullptr, t0, deadline);
+  } catch (const std::exception& e) {
+    return Plan::Failure(Status::kInternalError, std::string("planner: ") + e.what());
+  }
+}
+
+Plan Planner::Solve(const ValidRequest& valid, std::optional<Clock::time_point> deadline, const HandOver* from) {
+  const auto t0 = Clock::now();
+  impl_->needs_ipopt = false;
+  impl_->hand_over.reset();
+  struct Reset {
+    const HandOver*& from;
+    ~Reset() { from = nullptr; }
+  } reset{impl_->from};
+  impl_->from = from;
+  try {
+    return impl_->SolveChecked(valid.request(), &valid.problem(), t0, deadline);
+  } catch (const std::exception& e) {
+    return Plan::Failure(Status::kInternalError, std::string("planner: ") + e.what());
+  }
+}
+
+Plan Planner::Impl::SolveChecked(const Request& request, const PlanningProblem* given, Clock::time_point t0,
+                                 std::optional<Clock::time_point> deadline) {
+  {
+    const double budget_ms = request.deadline_ms.value_or(config.default_deadline_ms);
     if (budget_ms > 0) {
       const auto own = t0 + std::chrono::microseconds(static_cast<long long>(budget_ms * 1e3));
       if (!deadline || own < *deadline) deadline = own;
     }
-    Plan plan = impl_->SolveValid(request, t0, deadline);
+    std::optional<PlanningProblem> built;
+    if (!given) given = &built.emplace(BuildProblem(request));
+    Plan plan = SolveValid(request, *given, t0, deadline);
     // No reply carries a NaN or an infinity: the ranges of limits.hpp keep a valid request
     // finite, and should a solver still produce one, the plan is an internal error.
     if (const std::string field = NonFiniteField(plan); !field.empty()) {
@@ -213,14 +321,11 @@ Plan Planner::Solve(const Request& request, std::optional<Clock::time_point> dea
       return failure;
     }
     return plan;
-  } catch (const std::exception& e) {
-    return Plan::Failure(Status::kInternalError, std::string("planner: ") + e.what());
   }
 }
 
-Plan Planner::Impl::SolveValid(const Request& request, Clock::time_point t0,
+Plan Planner::Impl::SolveValid(const Request& request, const PlanningProblem& problem, Clock::time_point t0,
                                std::optional<Clock::time_point> deadline) {
-  const PlanningProblem problem = BuildProblem(request);
   std::vector<InitialGuess> guesses;
   const StartSchedule schedule =
       request.warm_start ? ScheduleStarts(request.starts, problem.K)

@@ -22,6 +22,66 @@
 
 namespace tlqr {
 
+struct PlanningProblem;
+
+/// A request that passed ValidateRequest(), with the planning problem it states built once
+/// (its model made once): what a server's intake hands on to its solvers, so that no later
+/// step checks or builds it again. Immutable; shared by the threads that solve it.
+class ValidRequest {
+ public:
+  const Request& request() const { return request_; }
+  const PlanningProblem& problem() const { return *problem_; }
+
+ private:
+  friend StatusMessage ValidateRequest(const Request&, std::shared_ptr<const ValidRequest>&);
+  friend std::shared_ptr<const ValidRequest> TrustValidated(Request);
+  ValidRequest(Request request, std::shared_ptr<const PlanningProblem> problem)
+      : request_(std::move(request)), problem_(std::move(problem)) {}
+  Request request_;
+  std::shared_ptr<const PlanningProblem> problem_;
+};
+
+/// What a planner that may not run Ipopt (PlannerConfig::ipopt false) learned before it
+/// stopped for the Ipopt fallback (Planner::NeedsIpopt()): the outcome of each first start
+/// on the Riccati backend. A planner that may run Ipopt continues from it (Solve() with
+/// `from`): it solves only the fallback and what follows, and gives the plan that solving
+/// the request from the start gives (the Riccati backend is deterministic), sooner.
+struct HandOver {
+  struct Start {
+    bool tried = false;  ///< false: not tried (its turn came after the deadline)
+    std::string backend;
+    Status status = Status::kInternalError;
+    std::string message;
+    Eigen::MatrixXd states, controls;
+    double cost = 0;
+    int iterations = 0;
+    double solve_time_ms = 0;
+    int raw_code = 0;
+    std::string raw_message;
+
+    template <class Self, class V>
+    static void VisitFields(Self& s, V&& v) {
+      v("tried"_field, s.tried);
+      v("backend"_field, s.backend);
+      v("status"_field, s.status);
+      v("message"_field, s.message);
+      v("states"_field, s.states);
+      v("controls"_field, s.controls);
+      v("cost"_field, s.cost);
+      v("iterations"_field, s.iterations);
+      v("solve_time_ms"_field, s.solve_time_ms);
+      v("raw_code"_field, s.raw_code);
+      v("raw_message"_field, s.raw_message);
+    }
+  };
+  std::vector<Start> starts;
+
+  template <class Self, class V>
+  static void VisitFields(Self& s, V&& v) {
+    v("starts"_field, s.starts);
+  }
+};
+
 struct PlannerConfig {
   /// Backend used when the request says "auto": "riccati" (falls back to Ipopt when it
   /// fails) or "ipopt".
@@ -57,6 +117,13 @@ class Planner {
   /// the request's deadline_ms implies from now, when it is earlier.
   Plan Solve(const Request& request,
              std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
+  /// The same for a request validated already (ValidateRequest() with a ValidRequest): no
+  /// check, no second build of its problem. The plan is the one Solve(valid.request()) gives.
+  /// `from`: what another planner learned of this request before it handed it over
+  /// (TakeHandOver()); its Riccati starts are not solved again.
+  Plan Solve(const ValidRequest& valid,
+             std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt,
+             const HandOver* from = nullptr);
 
   /// Solves started so far (each initial guess on each backend counts once).
   long solves() const;
@@ -64,6 +131,8 @@ class Planner {
   /// After Solve() with config.ipopt false: an "auto" solve needed the Ipopt fallback, so
   /// the plan returned is not the answer (solve the request where Ipopt may run).
   bool NeedsIpopt() const;
+  /// After Solve() with NeedsIpopt(): what it learned, for the planner that takes over.
+  std::shared_ptr<const HandOver> TakeHandOver();
 
  private:
   struct Impl;
@@ -72,5 +141,15 @@ class Planner {
 
 /// Validation only (the model name and every rule of validate.hpp).
 StatusMessage ValidateRequest(const Request& request);
+
+/// Validation, then the planning problem built from the request: `valid` is set when the
+/// result is ok. A valid request whose problem cannot be built (which the rules above rule
+/// out) gives internal_error with the message Planner::Solve() would give.
+StatusMessage ValidateRequest(const Request& request, std::shared_ptr<const ValidRequest>& valid);
+
+/// A request validated by another process of the same program (a server's front validated it
+/// before sending it to its solver worker): its problem is built, nothing is checked.
+/// @throws std::invalid_argument when the problem cannot be built.
+std::shared_ptr<const ValidRequest> TrustValidated(Request request);
 
 }  // namespace tlqr

@@ -87,9 +87,11 @@ bool PlanningProblem::has_state_bounds() const {
   return x_min.array().isFinite().any() || x_max.array().isFinite().any();
 }
 
-PlanningProblem BuildProblem(const Request& r) {
+PlanningProblem BuildProblem(const Request& r) { return BuildProblem(r, MakeModel(r.model, r.model_params)); }
+
+PlanningProblem BuildProblem(const Request& r, std::shared_ptr<const Model> model) {
   PlanningProblem p;
-  p.model = MakeModel(r.model, r.model_params);
+  p.model = std::move(model);
   const ModelInfo& info = p.model->info();
   const int nx = info.nx, nu = info.nu;
   p.x0 = ToVector(r.start, nx, "start");

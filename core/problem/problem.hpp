@@ -53,6 +53,8 @@ struct PlanningProblem {
 /// @throws std::invalid_argument when the request is not valid (call Validate() first for a
 ///         message per field).
 PlanningProblem BuildProblem(const Request& request);
+/// The same with the request's model made already (MakeModel(request.model, request.model_params)).
+PlanningProblem BuildProblem(const Request& request, std::shared_ptr<const Model> model);
 
 /// The state terms e'We of the cost (W = Q or Qf) with circular angles, for the solvers'
 /// inner loops (no allocation, any Eigen storage). d = x - xg throughout.

@@ -74,6 +74,36 @@ TEST(Codec, PlanAndJobRoundTrip) {
   EXPECT_EQ(EncodeRequest(back.request), EncodeRequest(job.request));
 }
 
+TEST(Codec, AJobCarriesItsValidationAndAHandOver) {
+  Request r = SomeRequest();
+  r.warm_start.reset();
+  std::shared_ptr<const ValidRequest> valid;
+  ASSERT_TRUE(ValidateRequest(r, valid).ok());
+  auto hand_over = std::make_shared<HandOver>();
+  hand_over->starts.resize(2);
+  hand_over->starts[0].tried = true;
+  hand_over->starts[0].backend = "riccati";
+  hand_over->starts[0].status = Status::kMaxIterations;
+  hand_over->starts[0].controls = Eigen::MatrixXd::Constant(2, 2, 0.25);
+  hand_over->starts[0].solve_time_ms = 1.5;
+  SolveJob job{{}, std::chrono::steady_clock::now(), valid, hand_over};
+  const SolveJob back = DecodeJob(EncodeJob(job));
+  ASSERT_TRUE(back.valid) << "validated at the front: the worker does not check it again";
+  EXPECT_EQ(EncodeRequest(back.get()), EncodeRequest(r));
+  EXPECT_EQ(back.valid->request().horizon, 2);
+  ASSERT_TRUE(back.hand_over);
+  ASSERT_EQ(back.hand_over->starts.size(), 2u);
+  EXPECT_TRUE(back.hand_over->starts[0].tried);
+  EXPECT_FALSE(back.hand_over->starts[1].tried);
+  EXPECT_EQ(back.hand_over->starts[0].status, Status::kMaxIterations);
+  EXPECT_EQ(back.hand_over->starts[0].controls, hand_over->starts[0].controls);
+  EXPECT_EQ(back.hand_over->starts[0].solve_time_ms, 1.5);
+  // Without them, a job stays a plain request that the worker validates.
+  const SolveJob plain = DecodeJob(EncodeJob(SolveJob{r, job.deadline}));
+  EXPECT_FALSE(plain.valid);
+  EXPECT_FALSE(plain.hand_over);
+}
+
 TEST(Codec, EveryPlanFieldSurvivesTheWorkerFrame) {
   const Plan p = testing::DistinctPlan();
   ASSERT_EQ(testing::EveryFieldIsSet(p), "");

@@ -173,6 +173,60 @@ TEST(PlannerStarts, ThirtyTwoStartsAreAtLeastAsGoodAsFourOnOtherCases) {
   EXPECT_GE(strictly_better, 2);
 }
 
+TEST(Planner, AValidatedRequestGivesThePlanOfTheRequest) {
+  const Request r = testing::PaperRequest();
+  std::shared_ptr<const ValidRequest> valid;
+  ASSERT_TRUE(ValidateRequest(r, valid).ok());
+  ASSERT_TRUE(valid);
+  const Plan direct = Planner().Solve(r);
+  const Plan validated = Planner().Solve(*valid);
+  ASSERT_TRUE(direct.ok()) << direct.message;
+  EXPECT_EQ(validated.status, direct.status);
+  EXPECT_EQ(validated.cost, direct.cost);
+  EXPECT_EQ(validated.nominal.controls, direct.nominal.controls);
+  Request bad = r;
+  bad.horizon = 0;
+  EXPECT_EQ(ValidateRequest(bad, valid).message, ValidateRequest(bad).message);
+  EXPECT_FALSE(valid) << "no ValidRequest for an invalid request";
+}
+
+TEST(Planner, APlannerThatTakesOverContinuesFromTheHandOverToTheSamePlan) {
+  Request r = testing::PaperRequest();
+  r.max_iterations = 2;  // the Riccati backend does not converge: "auto" needs Ipopt
+  r.starts = 3;
+  PlannerConfig no_ipopt;
+  no_ipopt.ipopt = false;
+  no_ipopt.solver_threads = 1;
+  Planner in_process(no_ipopt);
+  std::shared_ptr<const ValidRequest> valid;
+  ASSERT_TRUE(ValidateRequest(r, valid).ok());
+  in_process.Solve(*valid);
+  ASSERT_TRUE(in_process.NeedsIpopt());
+  const auto hand_over = in_process.TakeHandOver();
+  ASSERT_TRUE(hand_over);
+  ASSERT_FALSE(hand_over->starts.empty());
+  for (const auto& s : hand_over->starts) {
+    EXPECT_TRUE(s.tried);
+    EXPECT_EQ(s.backend, "riccati");
+    EXPECT_NE(s.status, Status::kOk);
+  }
+  PlannerConfig one_thread;
+  one_thread.solver_threads = 1;
+  Planner scratch(one_thread), resumed(one_thread);
+  const Plan expected = scratch.Solve(r);  // Riccati on every start, then Ipopt on each
+  const Plan plan = resumed.Solve(*valid, std::nullopt, hand_over.get());
+  EXPECT_EQ(plan.status, expected.status) << plan.message;
+  EXPECT_EQ(plan.message, expected.message);
+  EXPECT_EQ(plan.details.solver, "ipopt");
+  EXPECT_EQ(plan.details.iterations, expected.details.iterations);
+  EXPECT_EQ(plan.details.start_index, expected.details.start_index);
+  EXPECT_EQ(plan.cost, expected.cost);
+  EXPECT_EQ(plan.nominal.controls, expected.nominal.controls);
+  // The Riccati starts were not solved again: only the Ipopt fallback of each.
+  EXPECT_GT(resumed.solves(), 0);
+  EXPECT_EQ(scratch.solves(), resumed.solves() + static_cast<long>(hand_over->starts.size()));
+}
+
 TEST(Planner, NoiseEpsAddsThePredictedCovariance) {
   Planner planner;
   Request r = testing::PaperRequest();
