@@ -7,7 +7,8 @@ bool MonitorOwns(const ServerConfig& config, const OwnerOf& owner, const dds::Pl
 }
 
 std::unique_ptr<ReplanMonitor> LinkMonitor(const dds::Participant& participant, const ServerConfig& config,
-                                           WorkerPool& pool, PlanStore& store, OwnerOf owner) {
+                                           WorkerPool& pool, PlanStore& store, OwnerOf owner,
+                                           ReplanMonitor::Published published) {
   if (!config.monitor.enabled && !config.monitor_only) return nullptr;
   return std::make_unique<ReplanMonitor>(
       participant, config.monitor,
@@ -16,7 +17,10 @@ std::unique_ptr<ReplanMonitor> LinkMonitor(const dds::Participant& participant, 
       [&config, owner = std::move(owner)](const dds::PlanMessage& current) {
         return MonitorOwns(config, owner, current);
       },
-      [&store](const dds::PlanMessage& revision) { store.Add(revision, std::chrono::steady_clock::now()); });
+      [&store, published = std::move(published)](const dds::PlanMessage& revision) {
+        store.Add(revision, std::chrono::steady_clock::now());
+        if (published) published(revision);
+      });
 }
 
 }  // namespace tlqr::server

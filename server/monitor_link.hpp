@@ -22,8 +22,10 @@ using OwnerOf = std::function<std::string(const std::string& client_id, const st
 bool MonitorOwns(const ServerConfig& config, const OwnerOf& owner, const dds::PlanMessage& current);
 
 /// The monitor of a server with config.monitor.enabled or config.monitor_only, else null:
-/// replans go to `pool`, the revisions it publishes to `store` (stamped with the clock).
+/// replans go to `pool`, the revisions it publishes to `store` (stamped with the clock) and
+/// to `published` (e.g. another door that republishes them).
 std::unique_ptr<ReplanMonitor> LinkMonitor(const dds::Participant& participant, const ServerConfig& config,
-                                           WorkerPool& pool, PlanStore& store, OwnerOf owner);
+                                           WorkerPool& pool, PlanStore& store, OwnerOf owner,
+                                           ReplanMonitor::Published published = {});
 
 }  // namespace tlqr::server

@@ -18,6 +18,7 @@
 #include "plan_store.hpp"
 #include "tlqr/types/limits.hpp"
 #include "request_cache.hpp"
+#include "ros2_door.hpp"
 #include "tlqr/runtime/version.hpp"
 
 namespace tlqr::server {
@@ -71,6 +72,7 @@ struct Server::Impl {
   Clock::time_point adopt_after{};
   double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
+  std::unique_ptr<Ros2Door> ros2;  // [ros2] enabled (docs/ros2.md)
   std::atomic<bool> draining{false};
   std::atomic<std::uint64_t> replies_total{0}, ignored_total{0}, unknown_target_total{0};
   // Requests addressed to a server that is not live in this server's view (a mistyped or
@@ -118,12 +120,37 @@ struct Server::Impl {
     monitor = LinkMonitor(participant, config, *pool, store,
                           [this](const std::string& client_id, const std::string& sticky) {
                             return Owner(client_id, sticky);
+                          },
+                          [this](const dds::PlanMessage& revision) {
+                            if (ros2) ros2->OnPlan(std::make_shared<const dds::PlanMessage>(revision));
                           });
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
+    if (config.ros2.enabled && !config.monitor_only) {
+      ros2 = std::make_unique<Ros2Door>(
+          participant, config.ros2, config.server_id,
+          [this](std::shared_ptr<const dds::RequestMessage> m) { return SubmitForeign(std::move(m)); },
+          [this](const dds::TrackingReport& r, const std::string& sender) {
+            if (monitor) monitor->Report(r, sender);
+          });
+    }
     spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
                  config.server_id, config.monitor_only ? "monitor only" : "planning service",
                  participant.domain(), participant.config_source(), pool->workers(),
                  monitor ? "on" : "off");
+  }
+
+  /// A request from another door (ROS 2): judged like one read from tlqr/plan_request,
+  /// untargeted (its client's owner answers), under `intake_mutex`; any thread. False when it is
+  /// left to another server.
+  bool SubmitForeign(std::shared_ptr<const dds::RequestMessage> m) {
+    std::lock_guard lock(intake_mutex);
+    const bool mine = OwnerIsMe(m->client_id);
+    if (mine) {
+      OnRequest(std::move(m));
+    } else {
+      ++ignored_total;
+    }
+    return mine;
   }
 
   /// The ownership rule of membership.hpp over the live servers, this one included while it
@@ -201,6 +228,7 @@ struct Server::Impl {
     WriteAgainWhileFull(dds::PlanSample(*m).get(), *m, what);
     ++replies_total;
     store.Add(m, now);
+    if (ros2) ros2->OnPlan(m);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
                   ToString(m->plan.status), m->plan.plan_id, m->target_epoch);
   }
@@ -475,6 +503,7 @@ int Server::Run() {
   waitset.Attach(s.deferred_ready.get(), kDeferred);
   waitset.Attach(s.stop.get(), kStop);
   if (s.requests) s.requests->OnDataAvailable([&s] { s.TakeIn(); });
+  if (s.ros2) s.ros2->Start();
   auto adopt = [&s] {
     std::lock_guard lock(s.intake_mutex);
     s.AdoptOrphans();
@@ -522,6 +551,7 @@ int Server::Run() {
     s.PublishDeferred();
   }
   if (s.requests) s.requests->StopListening();  // waits for an intake in progress
+  if (s.ros2) s.ros2->Stop();
   s.PublishDeferred();
   if (s.monitor) s.monitor->Stop();
   s.pool->Drain();
