@@ -18,10 +18,9 @@ add_test(NAME ros2.npm_ci
 set_tests_properties(ros2.npm_ci PROPERTIES FIXTURES_SETUP ros2_npm LABELS "ros2" TIMEOUT 300)
 
 add_executable(ros2_wire_test ros2_wire_test.cpp)
-target_link_libraries(ros2_wire_test PRIVATE tlqr_client_lib tlqr_ros2_idl nlohmann_json::nlohmann_json
-                      GTest::gtest GTest::gtest_main tlqr_warnings)
-target_include_directories(ros2_wire_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
-                           ${PROJECT_SOURCE_DIR}/tests/integration)
+target_link_libraries(ros2_wire_test PRIVATE tlqr_client_lib tlqr_ros2_idl tlqr_process tlqr_scenarios
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main tlqr_warnings)
+target_include_directories(ros2_wire_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(ros2_wire_test PRIVATE
   TLQR_SERVER_EXE="$<TARGET_FILE:tlqr_server>" TLQR_NODE_EXE="${TLQR_NODE}"
   TLQR_WIRE_JS="${CMAKE_CURRENT_SOURCE_DIR}/wire.js")

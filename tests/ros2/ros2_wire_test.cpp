@@ -30,8 +30,8 @@ extern "C" {
 }
 
 #include "dds_domain.hpp"
-#include "process.hpp"
-#include "scenarios.hpp"
+#include "tlqr/process/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "ros2.h"
 #include "tlqr/client/client.hpp"
 #include "tlqr/dds/mapping.hpp"
