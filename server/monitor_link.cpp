@@ -10,8 +10,10 @@ std::unique_ptr<ReplanMonitor> LinkMonitor(const dds::Participant& participant, 
                                            WorkerPool& pool, PlanStore& store, OwnerOf owner,
                                            ReplanMonitor::Published published) {
   if (!config.monitor.enabled && !config.monitor_only) return nullptr;
+  MonitorConfig monitor_config = config.monitor;
+  monitor_config.client_partitions = config.client_partitions;
   return std::make_unique<ReplanMonitor>(
-      participant, config.monitor,
+      participant, monitor_config,
       [&pool](SolveJob job, WorkerPool::Done done) { return pool.Submit(std::move(job), std::move(done)); },
       [&pool] { return pool.solves(); }, config.server_id,
       [&config, owner = std::move(owner)](const dds::PlanMessage& current) {

@@ -12,6 +12,7 @@
 #include "monitor_link.hpp"
 #include "reply.hpp"
 #include "tlqr/dds/mapping.hpp"
+#include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/dds/server_directory.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "monitor.hpp"
@@ -36,7 +37,7 @@ struct Server::Impl {
   dds::Topic<tlqr_idl_Plan> plan_topic;
   dds::Topic<tlqr_idl_ServerStatus> status_topic;
   std::optional<dds::Reader<tlqr_idl_PlanRequest>> requests;
-  dds::Writer<tlqr_idl_Plan> plans;
+  dds::PlanWriters plans;  // one, or one per client partition (config.client_partitions)
   dds::Writer<tlqr_idl_ServerStatus> status;
   dds::Reader<tlqr_idl_Plan> plan_reader;  // every server's plans: the PlanStore
   dds::ServerDirectory directory;          // the live servers
@@ -96,9 +97,10 @@ struct Server::Impl {
         pool(std::make_unique<WorkerPool>(config.pool)),
         participant(config.dds),
         request_topic(participant), plan_topic(participant), status_topic(participant),
-        plans(participant, plan_topic, dds::qos::PlanWriter()),
+        plans(participant, plan_topic, dds::qos::PlanWriter(), config.client_partitions, kMaxIdLength),
         status(participant, status_topic, dds::qos::ServerStatus(config.lease)),
-        plan_reader(participant, plan_topic, dds::qos::PeerPlanReader()),
+        plan_reader(participant, plan_topic,
+                    dds::qos::PeerPlanReader().Partitions(dds::PlanReaderPartitions(""))),
         directory(participant),
         stop(participant),
         deferred_ready(participant),
@@ -133,10 +135,11 @@ struct Server::Impl {
             if (monitor) monitor->Report(r, sender);
           });
     }
-    spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}",
+    spdlog::info("tlqr_server {} ({}): domain {}, dds config {}, {} workers, monitor {}, plans in {}",
                  config.server_id, config.monitor_only ? "monitor only" : "planning service",
                  participant.domain(), participant.config_source(), pool->workers(),
-                 monitor ? "on" : "off");
+                 monitor ? "on" : "off",
+                 config.client_partitions ? "each client's partition" : "the default partition");
   }
 
   /// A request from another door (ROS 2): judged like one read from tlqr/plan_request,
@@ -221,12 +224,22 @@ struct Server::Impl {
   /// path). Never under `intake_mutex` (see there): the sink `writer`.
   void WritePlan(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
     const auto now = Clock::now();
-    {
+    // A reply to a sample whose ids break their limit (docs/protocol.md, Limits): no client
+    // can have such an id, so nothing of it is kept: not in the store, and its plan instance
+    // is unregistered once written (else the writer would keep it, ids and all, for late
+    // joiners: a megabyte per distinct over-long id, for as long as the client looks active).
+    const bool keep = !HasOverlongIds(*m);
+    if (keep) {
       std::lock_guard lock(written_mutex);
       written[m->client_id] = now;
     }
-    WriteAgainWhileFull(dds::PlanSample(*m).get(), *m, what);
+    const dds::PlanSample sample(*m);
+    WriteAgainWhileFull(sample.get(), *m, what);
     ++replies_total;
+    if (!keep) {
+      plans.Unregister(sample.get());
+      return;
+    }
     store.Add(m, now);
     if (ros2) ros2->OnPlan(m);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
@@ -267,6 +280,13 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         spdlog::warn("unreadable request dropped: {}", e.what());
         return;
+      }
+      // Who sent what (tests/reliability/security_test.sh counts these): ids as quoted in
+      // messages (bounded), the writer's participant GUID.
+      if (spdlog::should_log(spdlog::level::debug)) {
+        spdlog::debug("received request {}/{} from participant {} (target {}, epoch {})", Shown(m->client_id),
+                      Shown(m->request_id), m->sender.empty() ? "unknown" : m->sender,
+                      m->target_server.empty() ? "none" : Shown(m->target_server), m->target_epoch);
       }
       // Every request sample, whoever it is addressed to: its target epoch fences stale
       // answers. Not a refused one: it is no request (and its epoch may be negative).

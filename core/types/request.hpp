@@ -81,6 +81,8 @@ inline constexpr const char* kSolverNames[] = {"auto", "ipopt", "riccati"};
 inline constexpr const char* kInitialGuessNames[] = {"auto", "zero", "interpolate", "random"};
 inline constexpr const char* kReplanMetricNames[] = {"euclidean", "mahalanobis"};
 inline constexpr const char* kAngleErrorNames[] = {"circular", "plain"};
+/// Request::integrator (docs/models.md "Integrators"); the first is the default.
+inline constexpr const char* kIntegratorNames[] = {"euler", "rk4"};
 /// Request::angle_error when the request leaves it out (docs/problem.md "Angle states").
 inline constexpr const char* kDefaultAngleError = "circular";
 // The limits of every field (kMaxHorizon, kMaxStarts, ...) are in limits.hpp.
@@ -103,12 +105,18 @@ struct Request {
   std::string solver = "auto";             ///< "auto", "ipopt", "riccati"
   std::string initial_guess = "auto";      ///< "auto", "zero", "interpolate", "random"
   int starts = 1;                          ///< deterministic initial guesses; best wins
+  /// Time budget of the multi-start search (docs/request.md "The search"); default: the
+  /// planner's (PlannerConfig::default_search_ms).
+  std::optional<double> search_ms;
   std::optional<WarmStart> warm_start;
   std::optional<double> noise_eps;  ///< asks for the predicted covariance (docs/problem.md)
   std::optional<int> max_iterations;
   /// How the cost measures the error of an angle state (the model's angle_states):
   /// "circular" (default) or "plain" (docs/problem.md "Angle states").
   std::optional<std::string> angle_error;
+  /// How the model's continuous dynamics become the step: "euler" (default, the paper's) or
+  /// "rk4" (docs/models.md "Integrators").
+  std::optional<std::string> integrator;
 
   template <class Self, class V>
   static void VisitFields(Self& s, V&& v) {
@@ -129,10 +137,12 @@ struct Request {
     v("solver", s.solver);
     v("initial_guess", s.initial_guess);
     v("starts", s.starts);
+    v("search_ms", s.search_ms);
     v("warm_start", s.warm_start);
     v("noise_eps", s.noise_eps);
     v("max_iterations", s.max_iterations);
     v("angle_error", s.angle_error);
+    v("integrator", s.integrator);
   }
 
   /// Field names that must be present in a JSON request.

@@ -1,7 +1,8 @@
 # Reliability and security: the fuzz target, hostile input over DDS, overload,
 # faults and DDS Security. Every test that starts a server stops it by pid (trap), uses its
 # own fixed DDS domain id (171..175, 222: outside the pool of the gtest DDS suites,
-# tests/support/dds_domain.hpp) and the shared loopback config or a namespace config it writes. Long ones carry the labels "reliability;slow".
+# tests/support/dds_domain.hpp; reliability.raw_wire takes one from that pool) and the shared
+# loopback config or a namespace config it writes. Long ones carry the labels "reliability;slow".
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_BINARY_DIR}/tests/fuzz)
 if(TLQR_FUZZ_BUILD)
   return()  # the clang configuration builds only the fuzz target
@@ -68,3 +69,14 @@ add_test(NAME reliability.burst_loss
           --config ${rel_config} --domain 222 --log-dir ${rel_logs}/burst_loss
           --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
 set_tests_properties(reliability.burst_loss PROPERTIES LABELS reliability TIMEOUT 120)
+
+# The raw-wire hostile suite: a foreign integrator's view, with only the Cyclone C API and the
+# idlc-generated types (no client library, no JSON, no mapping code). Its server runs on a
+# domain of the test pool (tests/support/dds_domain.hpp).
+add_executable(raw_wire_test raw_wire_test.cpp)
+target_include_directories(raw_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(raw_wire_test PRIVATE tlqr_idl tlqr_process GTest::gtest tlqr_warnings)
+add_test(NAME reliability.raw_wire COMMAND raw_wire_test)
+set_tests_properties(reliability.raw_wire PROPERTIES
+  LABELS reliability TIMEOUT 600
+  ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")

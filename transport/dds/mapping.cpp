@@ -119,6 +119,9 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   SetOpt(s.has_max_iterations, s.max_iterations, r.max_iterations);
   s.target_server = const_cast<char*>("");
   s.target_epoch = 0;
+  SetOpt(s.has_search_ms, s.search_ms, r.search_ms);
+  s.integrator = const_cast<char*>("");
+  SetOpt(s.has_integrator, s.integrator, r.integrator, [](const std::string& m) { return Str(m); });
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -161,6 +164,8 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   }
   r.noise_eps = GetOpt<double>(s.has_noise_eps, s.noise_eps, same);
   r.max_iterations = GetOpt<int>(s.has_max_iterations, s.max_iterations, [](int32_t x) { return int{x}; });
+  r.search_ms = GetOpt<double>(s.has_search_ms, s.search_ms, same);
+  r.integrator = GetOpt<std::string>(s.has_integrator, s.integrator, Text);
   return r;
 }
 
@@ -182,6 +187,7 @@ std::string WireError(const tlqr_idl_PlanRequest& s) {
   std::vector<std::pair<const char*, const char*>> names{
       {"model", s.model}, {"solver", s.solver}, {"initial_guess", s.initial_guess}};
   if (s.has_replan_metric) names.emplace_back("replan_metric", s.replan_metric);
+  if (s.has_integrator) names.emplace_back("integrator", s.integrator);
   for (auto [field, text] : names) {
     if (std::string e = LengthError(field, Length(text), kMaxNameLength); !e.empty()) return e;
   }
@@ -285,7 +291,7 @@ decltype(auto) Member(S& s) {
   TLQR_OPTIONAL(noise_sigma) TLQR_OPTIONAL(predicted_cost) TLQR_MEMBER(replan_reason)
   TLQR_MEMBER(trigger_error) TLQR_MEMBER(replan_threshold) TLQR_MEMBER(server_id)
   TLQR_MEMBER(solves_total) TLQR_MEMBER(request) TLQR_MEMBER(requester) TLQR_MEMBER(target_epoch)
-  TLQR_MEMBER(publisher) { TLQR_NO_MEMBER }
+  TLQR_MEMBER(publisher) TLQR_MEMBER(search_ms) TLQR_MEMBER(stop_reason) { TLQR_NO_MEMBER }
 }
 
 template <class F, SampleOf<tlqr_idl_TrackingReport> S>
@@ -499,9 +505,13 @@ RequestMessage ToRequestMessage(const tlqr_idl_PlanRequest& s) {
 
 PlanSample::PlanSample(const PlanMessage& m) {
   PlanMessage::VisitFields(m, ToSample(sample_, &storage_));
-  // The embedded request carries the reply's ids and no warm start (it echoes what was planned).
-  sample_.request.client_id = sample_.client_id;
-  sample_.request.request_id = sample_.request_id;
+  // The embedded request carries the reply's ids and no warm start (it echoes what was
+  // planned). A refusal echoes nothing (an empty request): its ids stay empty there too, so
+  // that a reply carries an over-long id once, not twice (docs/protocol.md, Limits).
+  if (!m.request.model.empty()) {
+    sample_.request.client_id = sample_.client_id;
+    sample_.request.request_id = sample_.request_id;
+  }
   sample_.request.has_warm_start = false;
 }
 

@@ -2,6 +2,7 @@
 // unset optionals stay unset, and inconsistent samples are refused with the field's name.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -38,6 +39,8 @@ Request FullRequest() {
                            NumberRows{{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}};
   r.noise_eps = 0.05;
   r.max_iterations = 77;
+  r.search_ms = 12.5;
+  r.integrator = "rk4";
   return r;
 }
 
@@ -78,6 +81,8 @@ void ExpectSameRequest(const Request& a, const Request& b) {
   }
   EXPECT_EQ(a.noise_eps, b.noise_eps);
   EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.search_ms, b.search_ms);
+  EXPECT_EQ(a.integrator, b.integrator);
 }
 
 TEST(Mapping, RequestWithEveryFieldRoundTrips) {
@@ -100,6 +105,7 @@ TEST(Mapping, UnsetOptionalsStayUnsetAndEmptySequencesStayEmpty) {
   ExpectSameRequest(r, out.request);
   EXPECT_FALSE(out.request.dt.has_value());
   EXPECT_FALSE(out.request.warm_start.has_value());
+  EXPECT_FALSE(out.request.integrator.has_value());
   ASSERT_TRUE(out.request.bounds.u_max.has_value());
   EXPECT_TRUE(out.request.bounds.u_max->empty());
   EXPECT_FALSE(out.request.bounds.u_min.has_value());
@@ -306,6 +312,19 @@ TEST(Mapping, ThePlanSampleHasTheIdlLayout) {
   EXPECT_EQ(s.noise_sigma, 0.015);
   EXPECT_EQ(s.trigger_error, 21.5);
   EXPECT_EQ(s.solves_total, 35u);
+}
+
+// A refusal echoes no request: its embedded request stays empty, ids included, so that a
+// reply to an over-long id carries that id once (docs/protocol.md, Limits).
+TEST(Mapping, ARefusalsEmbeddedRequestCarriesNoIds) {
+  PlanMessage in;
+  in.client_id = std::string(1000, 'c');
+  in.request_id = std::string(1000, 'r');
+  in.plan = Plan::Failure(Status::kInvalidRequest, "client_id: is 1000 characters long; give at most 128 characters");
+  const PlanSample sample(in);
+  EXPECT_EQ(std::strlen(sample.get().client_id), 1000u);
+  EXPECT_STREQ(sample.get().request.client_id, "");
+  EXPECT_STREQ(sample.get().request.request_id, "");
 }
 
 TEST(Mapping, FailuresSurviveTheSampleWithTheirParts) {
