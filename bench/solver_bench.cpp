@@ -25,8 +25,8 @@
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/runtime/heap.hpp"
 #include "ad_car_model.hpp"
-#include "rng.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/rng.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace {
 

@@ -25,8 +25,8 @@
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/runtime/heap.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/types/limits.hpp"
-#include "scenarios.hpp"
 
 namespace {
 

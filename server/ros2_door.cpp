@@ -189,7 +189,7 @@ struct Ros2Door::Impl {
     replies.Write(reply.get());
   }
 
-  void OnPlan(const std::shared_ptr<const dds::PlanMessage>& m) {
+  bool OnPlan(const std::shared_ptr<const dds::PlanMessage>& m) {
     std::vector<ros2::RequestHeader> headers;
     int previous_markers = 0;
     {
@@ -206,13 +206,14 @@ struct Ros2Door::Impl {
     for (const auto& h : headers) Reply(h, *m);
     const ros2::PolicySample policy(*m, config.frame_id, now);
     policies.Write(policy.get());
-    if (!m->plan.ok()) return;  // a refusal leaves the client's latest path and tube as they are
+    if (!m->plan.ok()) return !headers.empty();  // a refusal leaves the client's latest path and tube
     const ros2::PathSample path(*m, config.frame_id, now);
     paths.Write(path.get());
     const ros2::TubeSample tube(*m, config.frame_id, now, previous_markers);
     if (tube.get().markers._length > 0) tubes.Write(tube.get());
     std::lock_guard lock(mutex);
     tube_markers[m->client_id] = tube.markers();
+    return !headers.empty();
   }
 };
 
@@ -232,11 +233,12 @@ void Ros2Door::Stop() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-void Ros2Door::OnPlan(const std::shared_ptr<const dds::PlanMessage>& plan) {
+bool Ros2Door::OnPlan(const std::shared_ptr<const dds::PlanMessage>& plan) {
   try {
-    impl_->OnPlan(plan);
+    return impl_->OnPlan(plan);
   } catch (const std::exception& e) {
     spdlog::error("ROS 2 door: plan {} of {} not published: {}", plan->plan.plan_id, plan->client_id, e.what());
+    return false;
   }
 }
 

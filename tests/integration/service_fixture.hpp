@@ -11,8 +11,8 @@
 
 #include "tlqr/client/client.hpp"
 #include "dds_domain.hpp"
-#include "process.hpp"
-#include "scenarios.hpp"
+#include "tlqr/process/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "time_scale.hpp"
 
 namespace tlqr::testing {

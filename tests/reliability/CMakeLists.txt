@@ -8,11 +8,8 @@ if(TLQR_FUZZ_BUILD)
   return()  # the clang configuration builds only the fuzz target
 endif()
 
-# What the DDS tests share: child processes by pid, the reference request, a plan spy.
-add_library(tlqr_reliability_support STATIC support/process.cpp support/harness.cpp)
-target_include_directories(tlqr_reliability_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(tlqr_reliability_support PUBLIC tlqr_client_lib tlqr_dds tlqr_core
-                      PRIVATE tlqr_warnings)
+# What the DDS tests share (child processes by pid, the reference request, a plan spy) is
+# the harness library of testkit/.
 
 set(rel_config ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml)
 set(rel_logs ${CMAKE_CURRENT_BINARY_DIR}/logs)
@@ -20,19 +17,17 @@ file(MAKE_DIRECTORY ${rel_logs})
 
 # Hostile input over DDS: one ctest test (one server for the whole suite).
 add_executable(hostile_test hostile_test.cpp)
-target_link_libraries(hostile_test PRIVATE tlqr_reliability_support GTest::gtest tlqr_warnings)
+target_link_libraries(hostile_test PRIVATE tlqr_harness GTest::gtest tlqr_warnings)
 add_test(NAME reliability.hostile_input COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:hostile_test>)
 set_tests_properties(reliability.hostile_input PROPERTIES
   LABELS reliability TIMEOUT 300
   ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")
 
-# The load generator (bench/load_gen.cpp; built here with the reliability support library).
-add_executable(load_gen ${PROJECT_SOURCE_DIR}/bench/load_gen.cpp)
-target_link_libraries(load_gen PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+# The load generator is testkit/'s load_gen.
 
 # DDS Security: PKI made at test time (tools/security/make-pki.sh), a secured server, probes.
 add_executable(rel_probe probe.cpp)
-target_link_libraries(rel_probe PRIVATE tlqr_reliability_support tlqr_json CLI11::CLI11 tlqr_warnings)
+target_link_libraries(rel_probe PRIVATE tlqr_harness tlqr_json CLI11::CLI11 tlqr_warnings)
 add_test(NAME reliability.security
   COMMAND ${TLQR_WITH_DOMAINS} --count 3 bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh
           --server $<TARGET_FILE:tlqr_server> --client $<TARGET_FILE:tlqr_client>
@@ -78,9 +73,9 @@ set_tests_properties(reliability.burst_loss PROPERTIES LABELS reliability TIMEOU
 # The raw-wire hostile suite: a foreign integrator's view, with only the Cyclone C API and the
 # idlc-generated types (no client library, no JSON, no mapping code). Its server runs on a
 # domain of the test pool (tests/support/dds_domain.hpp).
-add_executable(raw_wire_test raw_wire_test.cpp support/process.cpp)
+add_executable(raw_wire_test raw_wire_test.cpp)
 target_include_directories(raw_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(raw_wire_test PRIVATE tlqr_idl GTest::gtest tlqr_warnings)
+target_link_libraries(raw_wire_test PRIVATE tlqr_idl tlqr_process GTest::gtest tlqr_warnings)
 add_test(NAME reliability.raw_wire COMMAND raw_wire_test)
 set_tests_properties(reliability.raw_wire PROPERTIES
   LABELS reliability TIMEOUT 600
@@ -101,7 +96,8 @@ set_tests_properties(reliability.status_mask_lock reliability.status_mask_lock_c
 # Replies to a client whose plan reader the server's writer matches only after the requests
 # came (what lost the first replies of reliability.burst_loss): all of them arrive.
 add_executable(late_plan_reader late_plan_reader.cpp)
-target_link_libraries(late_plan_reader PRIVATE tlqr_reliability_support tlqr_warnings)
+target_link_libraries(late_plan_reader PRIVATE tlqr_harness tlqr_warnings)
+target_include_directories(late_plan_reader PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_test(NAME reliability.late_plan_reader COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:late_plan_reader>)
 set_tests_properties(reliability.late_plan_reader PROPERTIES LABELS reliability TIMEOUT 120
   ENVIRONMENT "TLQR_SERVER=$<TARGET_FILE:tlqr_server>;TLQR_DDS_CONFIG=${rel_config};TLQR_LOG_DIR=${rel_logs}")

@@ -25,9 +25,9 @@
 #include "tlqr/dds/participant.hpp"
 #include "tlqr/dds/qos.hpp"
 #include "tlqr/dds/topics.hpp"
-#include "scenarios.hpp"
-#include "support/harness.hpp"
-#include "support/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
+#include "tlqr/harness/harness.hpp"
+#include "tlqr/process/child_process.hpp"
 #include "time_scale.hpp"
 
 using namespace std::chrono_literals;

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "tlqr/optimizer/initial_guess.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {
