@@ -38,6 +38,7 @@ add_subdirectory(idl)        # the DDS types (idlc)
 add_subdirectory(transport)  # protocol rules and the DDS layer (never solves)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(python)     # the Python package tlqr (pybind11)
 add_subdirectory(examples/c_client)  # option TLQR_BUILD_EXAMPLES (ON) inside
 if(TLQR_BUILD_BENCH)
   add_subdirectory(bench)

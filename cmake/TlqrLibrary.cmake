@@ -16,6 +16,9 @@ function(tlqr_add_library name)
   endif()
   if(A_SOURCES)
     add_library(${name} STATIC ${A_SOURCES})
+    # Position-independent: the Python module (python/) links these static libraries into
+    # a shared object.
+    set_property(TARGET ${name} PROPERTY POSITION_INDEPENDENT_CODE ON)
     set(scope PUBLIC)
   else()
     add_library(${name} INTERFACE)

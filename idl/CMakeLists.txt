@@ -9,4 +9,4 @@ target_link_libraries(tlqr_idl PRIVATE $<BUILD_INTERFACE:tlqr_idl_gen> PUBLIC Cy
 # Installed: tlqr.h in include/tlqr/idl/ (cmake/TlqrInstall.cmake), still included as "tlqr.h".
 target_include_directories(tlqr_idl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tlqr/idl>)
-set_target_properties(tlqr_idl PROPERTIES LINKER_LANGUAGE C)
+set_target_properties(tlqr_idl PROPERTIES LINKER_LANGUAGE C POSITION_INDEPENDENT_CODE ON)

@@ -91,3 +91,6 @@ target_compile_definitions(examples_test PRIVATE
   TLQR_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples" TLQR_CLIENT_EXE="$<TARGET_FILE:tlqr_client>")
 add_dependencies(examples_test tlqr_client)
 gtest_discover_tests(examples_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS examples)
+
+# --- the Python package (python/, docs/python.md): pytest, label python ---
+add_subdirectory(python)

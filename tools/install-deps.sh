@@ -18,6 +18,7 @@ build_packages=(
   coinor-libipopt-dev liblapack-dev libblas-dev libeigen3-dev   # ipopt.pc links -llapack -lblas
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
+  pybind11-dev python3-pybind11 python3-dev python3-numpy   # the Python package (python/)
 )
 # What the programs run at run time besides their shared libraries: gnuplot with its
 # pngcairo terminal draws `tlqr_client run --plot`, `tlqr_client plot` and the evaluation
@@ -33,6 +34,7 @@ test_packages=(
   clang libclang-rt-14-dev   # tests/fuzz: libFuzzer and the sanitizers
   openssl                    # tools/security/make-pki.sh: CAs, identities, signed documents
   python3                    # tests/layers: the include check
+  python3-pytest python3-matplotlib   # tests/python, examples/python
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh

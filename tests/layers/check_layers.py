@@ -32,6 +32,9 @@ ALLOWED = {
     "server": {"dds", "protocol", "planner", "replan", "runtime", "types"},
     "client": {"dds", "protocol", "planner", "replan", "sim", "lqr", "problem", "models",
                "types", "runtime", "io", "eval"},
+    # The Python package's bindings (docs/python.md): the client and what it stands on.
+    "python/src": {"client", "dds", "protocol", "planner", "replan", "sim", "lqr", "problem",
+                   "models", "types", "io", "eval"},
 }
 # The layer name under tlqr/ of each folder.
 LAYER = {folder: folder.split("/")[-1] for folder in ALLOWED}
