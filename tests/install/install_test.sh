@@ -6,6 +6,8 @@
 # 2. the prefix holds the programs, the headers by layer, the generated IDL header and the
 #    CMake package, and none of its CMake files names the build or the source tree;
 # 3. the installed tlqr_client solves the installed examples/paper.json (status ok);
+# 3b. the installed Python package (docs/python.md) imports from its dist-packages folder
+#    alone and plans the paper scenario;
 # 4. CONSUMER_SRC (find_package(tlqr REQUIRED)) configures and builds against the prefix
 #    only; plan_paper plans the paper scenario with tlqr::core, request_paper asks the
 #    installed tlqr_server (DDS domain DOMAIN, built-in loopback configuration) with
@@ -47,6 +49,17 @@ fi
 "$prefix/bin/tlqr_client" solve "$prefix/share/tlqr/examples/paper.json" -o "$run/plan.json" \
   >"$run/solve.log" 2>&1 || { cat "$run/solve.log" >&2; fail "installed tlqr_client solve failed"; }
 grep -q '"status": *"ok"' "$run/plan.json" || fail "installed tlqr_client solve: status not ok"
+
+python=$(sed -n 's/^Python_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")
+package=$(find "$prefix" -path "*/dist-packages/tlqr/__init__.py" | head -n1)
+[ -n "$package" ] || fail "the Python package tlqr is not installed under $prefix/lib/python3*/dist-packages"
+ls "$(dirname "$package")"/_tlqr*.so >/dev/null || fail "the Python module _tlqr is not installed beside $package"
+PYTHONPATH=$(dirname "$(dirname "$package")") "$python" -c '
+import sys, tlqr
+assert tlqr.__file__.startswith(sys.argv[1]), tlqr.__file__
+plan = tlqr.solve(open(sys.argv[2]).read())
+assert plan.ok and plan.states.shape == (21, 3), plan.message
+' "$prefix" "$prefix/share/tlqr/examples/paper.json" || fail "the installed Python package does not plan"
 
 cmake -S "$consumer" -B "$run/consumer" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_PREFIX_PATH="$prefix" >"$run/configure.log" 2>&1 || {
