@@ -110,7 +110,7 @@ py::object Covariance(const PyPlan& self) {
       for (py::ssize_t j = 0; j < n; ++j) w(t, i, j) = cov[t](i, j);
     }
   }
-  return std::move(a);
+  return a;
 }
 
 /// An (n,) float64 vector from a Python sequence or array, or a ValueError naming `what`.

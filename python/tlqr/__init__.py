@@ -350,12 +350,13 @@ class Client:
         if not 0 <= local <= plan.horizon:
             raise ValueError(f"step: is {step}, outside revision {plan.revision} (steps "
                              f"{plan.start_step} to {plan.start_step + plan.horizon})")
-        x = np.asarray(state)
         if error is None:
-            if x.shape != (plan.nx,) or x.dtype.kind not in "iuf":
-                self._c.report(plan.plan_id, plan.revision, int(step), state, plan.nx, 0.0)
-            error = float(np.linalg.norm(x - plan.states[local]))
-        self._c.report(plan.plan_id, plan.revision, int(step), state, plan.nx, float(error))
+            x = np.asarray(state)
+            # A state of another shape or dtype: the C++ check below refuses it by name.
+            if x.shape == (plan.nx,) and x.dtype.kind in "iuf":
+                error = float(np.linalg.norm(x - plan.states[local]))
+        self._c.report(plan.plan_id, plan.revision, int(step), state, plan.nx,
+                       float("nan") if error is None else float(error))
 
     def wait_revision(self, plan: "Plan", timeout_ms: int = 0) -> Optional["Plan"]:
         """The newest revision of `plan` above its own, waiting up to timeout_ms; or None."""

@@ -3,6 +3,7 @@ built-in loopback configuration; stopped by pid at the end): plan, a tracking re
 threshold yields a revised plan on the Python side, a refused request and no server."""
 import json
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -38,7 +39,12 @@ def test_plan_report_and_revision(server):
         assert revised.start_step == step
         assert np.allclose(revised.states[0], pushed, atol=1e-9)
         assert revised.trigger_error == pytest.approx(2 * plan.replan_threshold, rel=1e-9)
-        kinds = [e["kind"] for e in c.events()]
+        # The monitor's events travel on their own topic: wait for its "published".
+        kinds = []
+        deadline = time.monotonic() + WAIT_MS / 1000
+        while "published" not in kinds and time.monotonic() < deadline:
+            kinds += [e["kind"] for e in c.events()]
+            time.sleep(0.01)
         assert "triggered" in kinds and "published" in kinds, kinds
 
         # The iterator and the callback see the same revision.

@@ -52,7 +52,9 @@ def test_evaluate_equals_cli(client_exe, tmp_path):
     assert len(rows) == 3
     for name in rows[0]:
         cli = np.array([float(row[name]) for row in rows])
-        assert np.allclose(sweep[name], cli, rtol=1e-8, atol=1e-12), name  # %.9g in the CSV
+        # The CSV writes %.9g, eps %.3f and replans_per_run %.4f.
+        atol = {"eps": 5e-4, "replans_per_run": 5e-5}.get(name, 1e-12)
+        assert np.allclose(sweep[name], cli, rtol=1e-8, atol=atol), name
     assert sweep.plan.ok and sweep.info["rollouts"] > 0
 
 
