@@ -41,7 +41,7 @@ def main():
           f"{nmse_c.mean():.3f} % +- {nmse_c.std(ddof=1) / np.sqrt(a.runs):.3f}, open loop "
           f"{nmse_o.mean():.3f} % +- {nmse_o.std(ddof=1) / np.sqrt(a.runs):.3f}")
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharex=True, sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharex=True, sharey=True, layout="constrained")
     for ax, runs, title, colour, nmse in [
             (axes[0], closed, "T-LQR (closed loop)", "tab:blue", nmse_c),
             (axes[1], opened, "nominal controls (open loop)", "tab:red", nmse_o)]:
@@ -52,14 +52,13 @@ def main():
         ax.plot(*plan.states[-1, :2], "k*", ms=12, label="goal")
         ax.set_title(f"{title}: NMSE {nmse.mean():.2f} %")
         ax.set_xlabel("px [m]")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("py [m]")
     axes[0].legend(loc="best")
     fig.suptitle(f"{a.runs} noisy runs of the paper's car scenario, eps = {a.eps}")
-    fig.tight_layout()
     if a.out:
-        fig.savefig(a.out, dpi=110)
+        fig.savefig(a.out, dpi=100, bbox_inches="tight")
         print(f"picture: {a.out}")
     else:
         plt.show()

@@ -42,7 +42,8 @@ def test_solve_equals_cli(client_exe, out_dir, path):
     close(plan.gains, cli["gains"], "gains")
     if "covariance" in cli:
         assert plan.covariance.shape == (K + 1, nx, nx)
-        close(plan.covariance, cli["covariance"], "covariance")
+        # The JSON's rows are nx*nx numbers, each matrix row-major (docs/plan.md).
+        close(plan.covariance, np.reshape(cli["covariance"], (K + 1, nx, nx)), "covariance")
     else:
         assert plan.covariance is None
     assert abs(plan.cost - cli["cost"]) <= 1e-12 * max(1.0, abs(cli["cost"]))
