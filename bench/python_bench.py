@@ -3,9 +3,12 @@
 planner's Solve in the same process, and tlqr.Client.plan against the C++ client's
 RequestPlan on the same server, for the paper scenario (examples/paper.json).
 
-A and B are measured interleaved (A, B, A, B, ... per repetition), medians of each; the
-overhead is the difference of the medians, so it carries the noise of a solve. The parts
-that make it are timed alone too (the request's dict to JSON, the JSON to a Request).
+Two measures of the overhead. Paired: each Python call's time minus the time of the C++
+call it made (the binding times its planner or client call), median over the calls; this
+does not carry the noise of the solve. Unpaired: A (the C++ call in a C++ loop) and B (the
+Python call) measured interleaved, A, B, A, B, ... per repetition, and the difference of
+their medians, which carries that noise. The parts of the overhead are timed alone too (the
+request's dict to JSON, the JSON to a Request).
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py --server build/server/tlqr_server
 
@@ -45,12 +48,15 @@ def take_domain():
     raise SystemExit("python_bench: no free DDS domain in the test pool")
 
 
-def per_call(fn, n):
+def per_call(fn, n, paired=None):
+    """Seconds per call of fn; with `paired`, also each call minus its C++ part."""
     out = []
     for _ in range(n):
         t0 = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t0)
+        if paired is not None:
+            paired.append(out[-1] - _tlqr._last_cpp_seconds())
     return out
 
 
@@ -70,10 +76,10 @@ def main():
     text = json.dumps(request)
     assert tlqr.solve(request).ok
 
-    py_solve, cpp_solve = [], []
+    py_solve, cpp_solve, paired = [], [], []
     for _ in range(a.reps):
         cpp_solve += _tlqr._bench_solve(text, a.calls)
-        py_solve += per_call(lambda: tlqr.solve(request), a.calls)
+        py_solve += per_call(lambda: tlqr.solve(request), a.calls, paired)
     to_json = per_call(lambda: tlqr._request_json(request, {}), a.calls * a.reps)
     parse = _tlqr._bench_parse(text, a.calls * a.reps)
 
@@ -85,7 +91,8 @@ def main():
     row("C++ Planner::Solve", us(cpp_solve))
     row("tlqr.solve(dict)", us(py_solve))
     d = statistics.median(us(py_solve)) - statistics.median(us(cpp_solve))
-    print(f"| overhead of tlqr.solve (difference of medians) | {d:.1f} | | target < 20 |")
+    row("overhead of tlqr.solve, paired", us(paired), "target < 20")
+    print(f"| overhead of tlqr.solve, unpaired (difference of medians) | {d:.1f} | | |")
     row("  of which: dict -> JSON (Python)", us(to_json))
     row("  of which: JSON -> Request (C++ io)", us(parse))
 
@@ -98,14 +105,15 @@ def main():
         try:
             c = tlqr.Client(domain=domain, discovery_timeout_ms=60000)
             c.plan(request, timeout_ms=60000)  # discovery and the server's first solve
-            py_plan, cpp_plan = [], []
+            py_plan, cpp_plan, paired = [], [], []
             for _ in range(a.reps):
                 cpp_plan += c._c._bench_plan(text, a.calls)
-                py_plan += per_call(lambda: c.plan(request), a.calls)
+                py_plan += per_call(lambda: c.plan(request), a.calls, paired)
             row("C++ Client::RequestPlan", us(cpp_plan))
             row("tlqr.Client.plan(dict)", us(py_plan))
             d = statistics.median(us(py_plan)) - statistics.median(us(cpp_plan))
-            print(f"| overhead of Client.plan (difference of medians) | {d:.1f} | | target < 50 |")
+            row("overhead of Client.plan, paired", us(paired), "target < 50")
+            print(f"| overhead of Client.plan, unpaired (difference of medians) | {d:.1f} | | |")
             c.close()
         finally:
             server.terminate()

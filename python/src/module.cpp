@@ -51,6 +51,15 @@ Planner& ThreadPlanner() {
   return planner;
 }
 
+/// How long the calling thread's last C++ solve or request took, in seconds (the pure C++
+/// part of the last tlqr.solve or Client.plan): bench/python_bench.py subtracts it from the
+/// Python call's time.
+thread_local double last_cpp_seconds = 0;
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 Request ParseOrThrow(const std::string& json) {
   try {
     return ParseRequest(json);
@@ -65,7 +74,9 @@ PyPlan Solve(const std::string& json) {
   out.request = ParseOrThrow(json);
   {
     py::gil_scoped_release release;
+    const auto t0 = std::chrono::steady_clock::now();
     out.plan = ThreadPlanner().Solve(*out.request);
+    last_cpp_seconds = Since(t0);
   }
   return out;
 }
@@ -376,7 +387,9 @@ class PyClient {
     dds::PlanMessage reply;
     {
       py::gil_scoped_release release;
+      const auto t0 = std::chrono::steady_clock::now();
       reply = client_->RequestPlan(request, ro);
+      last_cpp_seconds = Since(t0);
     }
     if (reply.request.model.empty()) reply.request = std::move(request);
     return FromMessage(std::move(reply));
@@ -424,9 +437,9 @@ class PyClient {
     py::gil_scoped_release release;
     for (int i = 0; i < n; ++i) {
       const auto t0 = client::Clock::now();
-      const auto reply = client_->RequestPlanShared(request);
+      const auto reply = client_->RequestPlan(request);
       seconds.push_back(std::chrono::duration<double>(client::Clock::now() - t0).count());
-      if (!reply->plan.ok()) throw std::runtime_error("bench: plan " + reply->plan.message);
+      if (!reply.plan.ok()) throw std::runtime_error("bench: plan " + reply.plan.message);
     }
     return seconds;
   }
@@ -554,6 +567,7 @@ PYBIND11_MODULE(_tlqr, m) {
     }
     return seconds;
   });
+  m.def("_last_cpp_seconds", [] { return last_cpp_seconds; });
   m.def("loopback_config", [] { return std::string(dds::kLoopbackConfig); });
 
   py::class_<PyClient>(m, "Client")
