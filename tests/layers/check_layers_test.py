@@ -9,7 +9,7 @@ import sys
 import tempfile
 
 checker, repo = sys.argv[1], pathlib.Path(sys.argv[2])
-folders = ["core", "io", "runtime", "transport", "server", "client"]
+folders = ["core", "io", "runtime", "transport", "server", "client", "python"]
 
 
 def run(root):

@@ -2,6 +2,7 @@
 built-in loopback configuration; stopped by pid at the end): plan, a tracking report over the
 threshold yields a revised plan on the Python side, a refused request and no server."""
 import json
+import sys
 import threading
 import time
 
@@ -79,7 +80,8 @@ def test_no_server_is_a_timeout(dds_domain):
 
 
 def test_plan_runs_without_the_gil(dds_domain):
-    """Another Python thread runs while Client.plan waits (for a server that is not there)."""
+    """Another Python thread runs while Client.plan waits (for a server that is not there);
+    the switch interval of 1 s as in test_threads.py."""
     count = [0]
     marks = {}
     done = threading.Event()
@@ -94,9 +96,14 @@ def test_plan_runs_without_the_gil(dds_domain):
             marks["after"] = count[0]
         done.set()
 
-    t = threading.Thread(target=ask)
-    t.start()
-    while not done.is_set():
-        count[0] += 1
-    t.join()
-    assert marks["after"] - marks["before"] > 1000, marks
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1.0)
+    try:
+        t = threading.Thread(target=ask)
+        t.start()
+        while not done.is_set():
+            count[0] += 1
+        t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert marks["after"] > marks["before"], marks

@@ -1,6 +1,7 @@
 """Four Python threads solving at once give the plans of serial solves (the GIL is released
 and each thread has its own planner), and other Python code runs while a solve runs."""
 import json
+import sys
 import threading
 
 import numpy as np
@@ -49,7 +50,9 @@ def test_four_threads_equal_serial():
 def test_python_runs_while_solving():
     """While a thread is inside the C++ solve, the main thread keeps running Python: the
     counter advances between the solver thread's last bytecode before the call and its
-    first after it (with the GIL held it could not)."""
+    first after it. With a switch interval of 1 s, a call that held the GIL (and lasted
+    under 1 s) would leave the counter where it was: the main thread could not run during
+    it, nor take the GIL before the solver thread read the counter."""
     request = json.loads((EXAMPLES[0].parent / "long_horizon.json").read_text())
     marks = {}
     count = [0]
@@ -62,10 +65,15 @@ def test_python_runs_while_solving():
         marks["ok"] = plan.ok
         done.set()
 
-    t = threading.Thread(target=solve)
-    t.start()
-    while not done.is_set():
-        count[0] += 1
-    t.join()
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1.0)
+    try:
+        t = threading.Thread(target=solve)
+        t.start()
+        while not done.is_set():
+            count[0] += 1
+        t.join()
+    finally:
+        sys.setswitchinterval(interval)
     assert marks["ok"]
-    assert marks["after"] - marks["before"] > 1000, marks
+    assert marks["after"] > marks["before"], marks
