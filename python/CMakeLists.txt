@@ -45,14 +45,16 @@ add_custom_target(tlqr_python ALL
 
 # Installed into the interpreter's package directory under the prefix: Debian's
 # lib/python3/dist-packages for /usr (the package's place), else lib/python3.X/dist-packages
-# (which Debian's Python searches under /usr/local).
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(default_dir lib/python3/dist-packages)
+# (which Debian's Python searches under /usr/local). TLQR_PYTHON_INSTALL_DIR overrides it.
+set(TLQR_PYTHON_INSTALL_DIR "" CACHE STRING
+    "Where the Python package tlqr is installed, relative to the prefix (empty: by the prefix)")
+if(TLQR_PYTHON_INSTALL_DIR)
+  set(python_dir ${TLQR_PYTHON_INSTALL_DIR})
+elseif(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(python_dir lib/python3/dist-packages)
 else()
-  set(default_dir lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
+  set(python_dir lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
 endif()
-set(TLQR_PYTHON_INSTALL_DIR ${default_dir} CACHE STRING
-    "Where the Python package tlqr is installed, relative to the prefix")
-install(TARGETS _tlqr LIBRARY DESTINATION ${TLQR_PYTHON_INSTALL_DIR}/tlqr COMPONENT python)
+install(TARGETS _tlqr LIBRARY DESTINATION ${python_dir}/tlqr COMPONENT python)
 list(TRANSFORM py_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/tlqr/)
-install(FILES ${py_files} DESTINATION ${TLQR_PYTHON_INSTALL_DIR}/tlqr COMPONENT python)
+install(FILES ${py_files} DESTINATION ${python_dir}/tlqr COMPONENT python)
