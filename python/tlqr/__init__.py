@@ -318,6 +318,12 @@ class Client:
     def domain(self) -> int:
         return self._c.domain
 
+    @property
+    def config_source(self) -> str:
+        """Where the DDS configuration came from: "file:<path>", "env:CYCLONEDDS_URI" or
+        "builtin" (the loopback-only default)."""
+        return self._c.config_source
+
     def close(self) -> None:
         """Leaves the domain (also when the Client is garbage collected)."""
         self._c = None

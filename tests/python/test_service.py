@@ -71,12 +71,23 @@ def test_refused_request_has_the_cli_message(server):
 
 
 def test_no_server_is_a_timeout(dds_domain):
-    """A domain of the pool that no server uses (this test holds it)."""
-    with tlqr.Client(domain=dds_domain, discovery_timeout_ms=300) as c:
+    """A domain of the pool that no server uses (this test holds it), with the repository's
+    loopback configuration file."""
+    config = SOURCE / "tools" / "cyclonedds-loopback.xml"
+    with tlqr.Client(domain=dds_domain, dds_config=str(config), discovery_timeout_ms=300) as c:
+        assert c.config_source == f"file:{config}"
         with pytest.raises(tlqr.Timeout) as e:
             c.plan(PAPER, timeout_ms=2000)
     assert str(e.value).startswith("no tlqr_server found"), str(e.value)
     assert e.value.plan.status == "timeout"
+    # A plan without a trajectory: empty arrays, no crash.
+    assert e.value.plan.states.size == 0 and e.value.plan.gains.size == 0
+    assert e.value.plan.covariance is None and e.value.plan.to_dict()["status"] == "timeout"
+
+
+def test_bad_config_is_an_error(dds_domain, tmp_path):
+    with pytest.raises(RuntimeError):
+        tlqr.Client(domain=dds_domain, dds_config=str(tmp_path / "missing.xml"))
 
 
 def test_plan_runs_without_the_gil(dds_domain):
