@@ -115,3 +115,6 @@ if(TARGET fleet_bench)
     set_tests_properties(bench.fleet_smoke_${mode} PROPERTIES LABELS "bench;dds" TIMEOUT 300)
   endforeach()
 endif()
+
+# --- the Python package (python/, docs/python.md): pytest, label python ---
+add_subdirectory(python)

@@ -42,6 +42,9 @@ ALLOWED = {
                 "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
     "bench": {"harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
               "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
+    # The Python package's bindings (docs/python.md): the client and what it stands on.
+    "python/src": {"client", "dds", "protocol", "planner", "replan", "sim", "lqr", "problem",
+                   "models", "types", "io", "eval"},
 }
 # Trees that may not use each other's files (an #include, or a path in CMake or a script):
 # the benches and the test kit use libraries, never a test source; the tests never a bench's.
