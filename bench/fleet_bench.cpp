@@ -38,10 +38,10 @@
 #include "tlqr/client/client.hpp"
 #include "tlqr/problem/problem.hpp"
 #include "tlqr/sim/simulator.hpp"
-#include "dds_domain.hpp"
-#include "live_servers.hpp"
-#include "process.hpp"
-#include "scenarios.hpp"
+#include "tlqr/process/dds_domain.hpp"
+#include "tlqr/harness/live_servers.hpp"
+#include "tlqr/process/process.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace {
 

@@ -45,7 +45,8 @@ class Ros2Door {
   /// Stops reading; plans passed to OnPlan() are still published.
   void Stop();
   /// Every plan the server publishes (any thread).
-  void OnPlan(const std::shared_ptr<const dds::PlanMessage>& plan);
+  /// True when it answered a service request waiting for this plan.
+  bool OnPlan(const std::shared_ptr<const dds::PlanMessage>& plan);
 
  private:
   struct Impl;

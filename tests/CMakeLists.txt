@@ -8,13 +8,22 @@ function(tlqr_add_gtest name)
   cmake_parse_arguments(ARG "" "LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main tlqr_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} tlqr_scenarios GTest::gtest GTest::gtest_main tlqr_warnings)
   if(ARG_LOCK)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RESOURCE_LOCK ${ARG_LOCK})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endfunction()
+
+# Shell and program tests that start DDS processes run under tlqr_test_domain, which takes
+# free domains of the same flock pool as tests/support/dds_domain.hpp for the test's life and
+# puts them where the command says @DOMAIN@ (@DOMAIN2@, ...): no hand-numbered domains.
+#   add_test(NAME x COMMAND ${TLQR_WITH_DOMAINS} --count 2 bash x.sh --domain @DOMAIN@ ...)
+add_executable(tlqr_test_domain support/tlqr_test_domain.cpp)
+target_include_directories(tlqr_test_domain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(tlqr_test_domain PRIVATE tlqr_warnings)
+set(TLQR_WITH_DOMAINS $<TARGET_FILE:tlqr_test_domain>)
 
 tlqr_add_gtest(types_test
   SOURCES core/types/validate_test.cpp
@@ -105,7 +114,10 @@ if(TARGET fleet_bench)
   foreach(mode mpc report)
     add_test(NAME bench.fleet_smoke_${mode}
              COMMAND ${CMAKE_COMMAND} -DFLEET_BENCH=$<TARGET_FILE:fleet_bench> -DMODE=${mode} -DROBOTS=20
-                     -DSECONDS=3 -P ${PROJECT_SOURCE_DIR}/bench/fleet_smoke.cmake)
+                     -DSECONDS=3 -P ${CMAKE_CURRENT_SOURCE_DIR}/bench/fleet_smoke.cmake)
     set_tests_properties(bench.fleet_smoke_${mode} PROPERTIES LABELS "bench;dds" TIMEOUT 300)
   endforeach()
 endif()
+
+# --- the Python package (python/, docs/python.md): pytest, label python ---
+add_subdirectory(python)

@@ -19,6 +19,7 @@ build_packages=(
   cyclonedds-dev cyclonedds-tools
   nlohmann-json3-dev libcli11-dev libspdlog-dev libtomlplusplus-dev
   libginac-dev   # models defined in the request: parsing and exact derivatives
+  pybind11-dev python3-pybind11 python3-dev python3-numpy   # the Python package (python/)
 )
 # What the programs run at run time besides their shared libraries: gnuplot with its
 # pngcairo terminal draws `tlqr_client run --plot`, `tlqr_client plot` and the evaluation
@@ -36,6 +37,7 @@ test_packages=(
   python3                    # tests/layers: the include check
   nodejs                     # tests/ros2: Foxglove's ROS 2 CDR, npm ci from its lock file
   linux-perf                 # profiling the benchmarks (docs/benchmarks.md "Fleet")
+  python3-pytest python3-matplotlib   # tests/python, examples/python
 )
 container_packages=(
   docker.io docker-compose debootstrap   # tests/containers, tools/make-base-image.sh

@@ -10,6 +10,8 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <thread>
+#include <vector>
 
 #include "tlqr/dds/error.hpp"
 #include "tlqr/dds/participant.hpp"
@@ -21,18 +23,31 @@ namespace tlqr::dds {
 template <class T>
 struct TopicTraits;  // static const char* name(); static const dds_topic_descriptor_t* descriptor();
 
-/// Waits until `count()` >= n for a status of `entity` (publication / subscription matched).
+/// A participant's GUID prefix (participant_key) as 32 hex digits.
+inline std::string ParticipantHex(const dds_guid_t& key) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string hex(32, '0');
+  for (int i = 0; i < 16; ++i) {
+    hex[2 * i] = kDigits[key.v[i] >> 4];
+    hex[2 * i + 1] = kDigits[key.v[i] & 15];
+  }
+  return hex;
+}
+
+/// Waits until `count()` >= n (publication / subscription matched), polling from 1 ms
+/// doubling to 20 ms. It never calls dds_set_status_mask: in Cyclone 0.10.2 that call holds
+/// the entity's lock while it waits for a listener callback in progress, and a data-available
+/// callback that takes (dds_take, dds_return_loan) needs that lock, so a wait for matches
+/// on a reader with a listener could hang for good (docs/protocol.md, "Pitfalls").
 template <class CountFn>
-bool WaitForStatus(dds_entity_t entity, uint32_t status, int n, std::chrono::milliseconds timeout,
-                   CountFn count) {
+bool WaitForCount(int n, std::chrono::milliseconds timeout, CountFn count) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  Check(dds_set_status_mask(entity, status), "dds_set_status_mask");
-  Entity waitset(Check(dds_create_waitset(dds_get_participant(entity)), "dds_create_waitset"));
-  Check(dds_waitset_attach(waitset.get(), entity, 0), "dds_waitset_attach");
+  auto pause = std::chrono::milliseconds(1);
   while (count() < n) {
-    const auto left = deadline - std::chrono::steady_clock::now();
-    if (left <= std::chrono::nanoseconds::zero()) return false;
-    Check(dds_waitset_wait(waitset.get(), nullptr, 0, left.count()), "dds_waitset_wait");
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(pause, deadline - now));
+    pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
   return true;
 }
@@ -107,10 +122,24 @@ class Writer {
     Check(dds_get_publication_matched_status(writer_.get(), &s), "dds_get_publication_matched_status");
     return static_cast<int>(s.current_count);
   }
+  /// The participants (ParticipantHex) of the readers this writer has matched. A reader's
+  /// own match of this writer says nothing about this side: until this writer has matched
+  /// a reader, what it writes does not go to that reader.
+  std::vector<std::string> MatchedReaderParticipants() const {
+    std::vector<dds_instance_handle_t> handles(static_cast<std::size_t>(MatchedReaders()) + 16);
+    const dds_return_t n = dds_get_matched_subscriptions(writer_.get(), handles.data(), handles.size());
+    std::vector<std::string> out;
+    for (dds_return_t i = 0; i < n && static_cast<std::size_t>(i) < handles.size(); ++i) {
+      dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer_.get(), handles[i]);
+      if (e == nullptr) continue;  // gone meanwhile
+      out.push_back(ParticipantHex(e->participant_key));
+      dds_builtintopic_free_endpoint(e);
+    }
+    return out;
+  }
   /// Blocks until n readers match or the timeout passes; false on timeout.
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const {
-    return WaitForStatus(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS, n, timeout,
-                         [this] { return MatchedReaders(); });
+    return WaitForCount(n, timeout, [this] { return MatchedReaders(); });
   }
   /// Blocks until every matched reader acknowledged everything written; false on timeout.
   bool WaitForAcks(std::chrono::milliseconds timeout) const {
@@ -153,12 +182,7 @@ class Reader {
     if (auto it = known.find(publication_handle); it != known.end()) return it->second;
     dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_.get(), publication_handle);
     if (e == nullptr) return {};
-    std::string hex(32, '0');
-    static constexpr char kDigits[] = "0123456789abcdef";
-    for (int i = 0; i < 16; ++i) {
-      hex[2 * i] = kDigits[e->participant_key.v[i] >> 4];
-      hex[2 * i + 1] = kDigits[e->participant_key.v[i] & 15];
-    }
+    std::string hex = ParticipantHex(e->participant_key);
     dds_builtintopic_free_endpoint(e);
     if (known.size() >= kMaxKnownWriters) known.clear();  // bounded: writers come and go
     known.emplace(publication_handle, hex);
@@ -191,8 +215,7 @@ class Reader {
     return static_cast<int>(s.current_count);
   }
   bool WaitForWriters(int n, std::chrono::milliseconds timeout) const {
-    return WaitForStatus(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS, n, timeout,
-                         [this] { return MatchedWriters(); });
+    return WaitForCount(n, timeout, [this] { return MatchedWriters(); });
   }
 
  private:

@@ -11,7 +11,7 @@
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/problem/problem.hpp"
 #include "plan_checks.hpp"
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 
 namespace tlqr {
 namespace {
