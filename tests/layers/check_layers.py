@@ -41,7 +41,7 @@ ALLOWED = {
                         "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
     "testkit": {"harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
                 "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
-    "bench": {"harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
+    "bench": {"expr", "harness", "process", "scenarios", "client", "dds", "protocol", "planner", "optimizer",
               "replan", "sim", "lqr", "problem", "models", "types", "runtime", "io", "eval"},
     # The Python package's bindings (docs/python.md): the client and what it stands on.
     "python/src": {"client", "dds", "protocol", "planner", "replan", "sim", "lqr", "problem",

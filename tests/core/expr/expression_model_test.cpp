@@ -8,7 +8,7 @@
 #include <random>
 #include <string>
 
-#include "scenarios.hpp"
+#include "tlqr/scenarios/scenarios.hpp"
 #include "tlqr/expr/expression_model.hpp"
 #include "tlqr/io/json_io.hpp"
 #include "tlqr/planner/planner.hpp"
