@@ -186,6 +186,8 @@ std::optional<ConfigProblem> Validate(const ServerConfig& c) {
   }
   k.AtLeast("server.client_idle_ms", c.client_idle.count(), int64_t{1}, "clients idle this long are forgotten");
   k.AtLeast("server.drain_grace_ms", c.drain_grace.count(), int64_t{0}, "after a signal, late requests get `busy`");
+  k.AtLeast("server.refusal_holdoff_ms", c.refusal_holdoff.count(), int64_t{0},
+            "copies of a request this soon after its refusal get no second answer");
   k.Name("planner.auto_solver", c.pool.planner.auto_solver, kAutoSolvers, "a backend for solver \"auto\"");
   k.Range("planner.max_iterations", c.pool.planner.max_iterations, 1, kMaxIterationsLimit,
           "the iteration limit of a request that gives none");
@@ -246,6 +248,7 @@ void LoadConfigFile(const std::string& path, ServerConfig& c) {
     s.GetDuration("lease_ms", c.lease);
     s.GetDuration("client_idle_ms", c.client_idle);
     s.GetDuration("drain_grace_ms", c.drain_grace);
+    s.GetDuration("refusal_holdoff_ms", c.refusal_holdoff);
     s.RejectUnknown();
   }
   {

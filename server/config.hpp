@@ -68,6 +68,8 @@ struct ServerConfig {
   /// long are unregistered and forgotten (bounded memory and late-joiner durability).
   std::chrono::milliseconds client_idle{600000};
   std::chrono::milliseconds drain_grace{200};  ///< after a signal, late requests get `busy`
+  /// Copies of a request taken this soon after it was refused (busy) get no second answer.
+  std::chrono::milliseconds refusal_holdoff{250};
 };
 
 /// The accepted values of ServerConfig::log_level and PlannerConfig::auto_solver.

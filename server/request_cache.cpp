@@ -12,17 +12,40 @@ std::size_t PlanBytes(const dds::PlanMessage& m) {
 }
 }  // namespace
 
-RequestCache::RequestCache(std::size_t max_entries, std::size_t max_bytes)
-    : max_entries_(max_entries), max_bytes_(max_bytes) {}
+RequestCache::RequestCache(std::size_t max_entries, std::size_t max_bytes, std::chrono::milliseconds holdoff)
+    : max_entries_(max_entries), max_bytes_(max_bytes), holdoff_(holdoff) {}
+
+void RequestCache::ExpireRefusals(Clock::time_point now) {
+  while (!refusals_.empty() && now - refusals_.front().second >= holdoff_) {
+    auto it = entries_.find(refusals_.front().first);
+    // Only if it is still that refusal (not begun anew, or refused again, since).
+    if (it != entries_.end() && it->second.refused && it->second.refused_at == refusals_.front().second) {
+      entries_.erase(it);
+    }
+    refusals_.pop_front();
+  }
+}
 
 RequestCache::Lookup RequestCache::Begin(const std::string& client_id,
                                          const std::string& request_id,
                                          const std::string& content,
-                                         std::shared_ptr<const dds::PlanMessage>& reply) {
+                                         std::shared_ptr<const dds::PlanMessage>& reply, int epoch,
+                                         Clock::time_point now) {
   std::lock_guard lock(mutex_);
+  ExpireRefusals(now);
   auto [it, inserted] = entries_.try_emplace(Key{client_id, request_id});
   Entry& e = it->second;
   if (inserted) {
+    e.content = content;
+    return Lookup::kNew;
+  }
+  if (e.refused) {
+    // A copy sent before the client could read the refusal: answered by it. A later one (a
+    // retry after it), one at a higher epoch (re-addressed) or with other content: anew.
+    if (e.content == content && epoch <= e.refused_epoch && now - e.refused_at < holdoff_) {
+      return Lookup::kRefused;
+    }
+    e.refused = false;
     e.content = content;
     return Lookup::kNew;
   }
@@ -48,6 +71,21 @@ bool RequestCache::Finish(const std::string& client_id, const std::string& reque
   bytes_ += e.bytes;
   e.order = answered_.insert(answered_.end(), it->first);
   Evict();
+  return true;
+}
+
+bool RequestCache::Refuse(const std::string& client_id, const std::string& request_id, int epoch,
+                          Clock::time_point now) {
+  std::lock_guard lock(mutex_);
+  ExpireRefusals(now);
+  auto it = entries_.find(Key{client_id, request_id});
+  if (it == entries_.end()) return true;  // never begun (e.g. no ids): nothing to record
+  Entry& e = it->second;
+  if (e.reply) return false;
+  e.refused = true;
+  e.refused_at = now;
+  e.refused_epoch = epoch;
+  refusals_.emplace_back(it->first, now);
   return true;
 }
 

@@ -88,7 +88,7 @@ struct Server::Impl {
   std::unique_ptr<Ros2Door> ros2;  // [ros2] enabled (docs/ros2.md)
   std::atomic<bool> draining{false};
   std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
-      ignored_total{0}, dropped_total{0}, unknown_target_total{0};
+      ignored_total{0}, dropped_total{0}, unknown_target_total{0}, absorbed_total{0};
   // Requests addressed to a server that is not live in this server's view (a mistyped or
   // stale target, a server that died or is monitor-only), by (client id, request id): held
   // for one lease, since the target may be a server whose status has not reached this one
@@ -117,7 +117,7 @@ struct Server::Impl {
         directory(participant),
         stop(participant),
         deferred_ready(participant),
-        cache(config.cache_entries, config.cache_bytes) {
+        cache(config.cache_entries, config.cache_bytes, config.refusal_holdoff) {
     if (config.monitor.enabled || config.monitor_only) {
       MonitorConfig monitor_config = config.monitor;
       monitor_config.client_partitions = config.client_partitions;
@@ -317,8 +317,11 @@ struct Server::Impl {
     reply->requester = m.sender;
     reply->target_epoch = epoch >= 0 ? epoch : m.target_epoch;
     reply->publisher = config.server_id;
+    // A transient refusal is not the answer kept, but it answers the copies of the request
+    // taken within the hold-off (request_cache.hpp; docs/protocol.md, retries).
     if (keep != Keep::kBypass &&
-        !cache.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
+        !(keep == Keep::kCache ? cache.Finish(m.client_id, m.request_id, reply, true)
+                               : cache.Refuse(m.client_id, m.request_id, reply->target_epoch))) {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
       return;
     }
@@ -352,9 +355,17 @@ struct Server::Impl {
     // gets the same answer anyway, and the ids themselves may be what is wrong).
     if (!m->refused.empty()) throw Rejection(Status::kInvalidRequest, m->refused, Keep::kBypass);
     std::shared_ptr<const dds::PlanMessage> cached;
-    switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached)) {
+    switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached, m->target_epoch)) {
       case RequestCache::Lookup::kPending:
         return;  // the reply to the first copy answers this retry too
+      case RequestCache::Lookup::kRefused:
+        // Sent before the client could read the refusal just published (e.g. resends queued
+        // while this server stalled): that refusal is its answer; a second one would make
+        // two answers to one request id.
+        ++absorbed_total;
+        spdlog::debug("copy of {}/{} (target epoch {}) absorbed: refused just now", m->client_id,
+                      m->request_id, m->target_epoch);
+        return;
       case RequestCache::Lookup::kAnswered: {
         // If the request was answered at a higher epoch meanwhile (it went to another
         // server, which answered, and now comes back), that answer is the one that counts.
@@ -769,10 +780,11 @@ int Server::Run() {
   }
   spdlog::info("stopped: {} requests, {} replies, {} solves ({} in-process: {} woke a solver thread, "
                "{} missed polls), {} busy, {} left to other servers, {} for unknown targets answered, "
-               "{} solved replies dropped (fencing)", s.requests_total.load(), s.replies_total.load(),
+               "{} solved replies dropped (fencing), {} copies of refused requests absorbed",
+               s.requests_total.load(), s.replies_total.load(),
                s.pool->solves(), s.pool->fast_solves(), s.pool->fast_wakeups(), s.pool->poll_misses(),
                s.busy_total.load(), s.ignored_total.load(), s.unknown_target_total.load(),
-               s.dropped_total.load());
+               s.dropped_total.load(), s.absorbed_total.load());
   return 0;
 }
 

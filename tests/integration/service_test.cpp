@@ -394,5 +394,36 @@ TEST_F(Service, MonitorIgnoresOlderRevisionsAndHoldsOffDuringCoolDown) {
   EXPECT_TRUE(skipped);
 }
 
+// One request id, one answer (docs/protocol.md, retries): copies of a request taken after
+// the server refused it (busy) but before the client could have read the refusal (here: sent
+// in one burst while the server drains) are answered by that refusal, not refused again each
+// with a new plan_id. The hold-off is long in the test so the burst cannot outlast it.
+TEST_F(Service, CopiesOfARefusedRequestGetOneAnswer) {
+  const std::string config =
+      WriteFile(TestTmp("holdoff.toml"), "[server]\ndrain_grace_ms = 600000\nrefusal_holdoff_ms = 600000\n");
+  StartServer({"--config", config});
+  client::Client& c = NewClient("burst");
+  ASSERT_TRUE(c.WaitForServer(std::chrono::seconds(20)));
+  server_->Signal(SIGTERM);
+  // Draining: the server answers busy from now on (a probe until one says so).
+  bool draining = false;
+  for (int i = 0; i < 100 && !draining; ++i) {
+    auto p = c.RequestPlan(Small(1, 1), {"probe-" + std::to_string(i), std::chrono::milliseconds(15000), 2});
+    draining = p.plan.status == Status::kBusy;
+  }
+  ASSERT_TRUE(draining);
+  for (int i = 0; i < 3; ++i) c.Send(Small(2, 1), "req-x");
+  // One writer, reliable: req-y is taken after every copy of req-x, and its answer comes
+  // after theirs.
+  c.Send(Small(3, 1), "req-y");
+  auto y = c.WaitReply("req-y", Clock::now() + std::chrono::seconds(20));
+  ASSERT_TRUE(y);
+  EXPECT_EQ(y->plan.status, Status::kBusy);
+  auto x = c.WaitReply("req-x", Clock::now() + std::chrono::seconds(1));
+  ASSERT_TRUE(x);
+  EXPECT_EQ(x->plan.status, Status::kBusy);
+  EXPECT_EQ(c.ReplyCount("req-x"), 1) << "each copy of req-x got its own busy reply";
+}
+
 }  // namespace
 }  // namespace tlqr::testing

@@ -61,5 +61,51 @@ TEST(RequestCache, OldestAnsweredEntriesAreEvicted) {
   EXPECT_EQ(cache.Begin("c", "3", "req", r), L::kAnswered);
 }
 
+// A transient refusal (busy) answers the copies of the request that reach the server within
+// the hold-off after it (sent before the client could read it): one request id, one answer.
+TEST(RequestCache, CopiesOfARefusedRequestWithinTheHoldoffAreAnsweredByTheRefusal) {
+  using namespace std::chrono_literals;
+  RequestCache cache(10, 1 << 20, 250ms);
+  const auto t0 = RequestCache::Clock::time_point{} + 1h;
+  std::shared_ptr<const dds::PlanMessage> r;
+  ASSERT_EQ(cache.Begin("c", "1", "req", r, 0, t0), L::kNew);
+  EXPECT_TRUE(cache.Refuse("c", "1", 0, t0));
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 1ms), L::kRefused) << "a resend queued before the busy";
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 249ms), L::kRefused);
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 250ms), L::kNew) << "a retry after the hold-off: anew";
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 251ms), L::kPending);
+}
+
+TEST(RequestCache, ARefusedRequestReaddressedOrChangedIsServedAnew) {
+  using namespace std::chrono_literals;
+  RequestCache cache(10, 1 << 20, 250ms);
+  const auto t0 = RequestCache::Clock::time_point{} + 1h;
+  std::shared_ptr<const dds::PlanMessage> r;
+  cache.Begin("c", "1", "req", r, 0, t0);
+  ASSERT_TRUE(cache.Refuse("c", "1", 0, t0));
+  // At a higher target epoch the client has moved it: the busy (epoch 0) is fenced off there.
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 1, t0 + 1ms), L::kNew);
+  ASSERT_TRUE(cache.Refuse("c", "1", 1, t0 + 2ms));
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 3ms), L::kRefused) << "a lower epoch's copy";
+  EXPECT_EQ(cache.Begin("c", "1", "other", r, 1, t0 + 4ms), L::kNew) << "other content: as after any refusal";
+  EXPECT_TRUE(cache.Finish("c", "1", Reply("p1"), true));
+  EXPECT_FALSE(cache.Refuse("c", "1", 1, t0 + 5ms)) << "answered: no refusal after the answer";
+  EXPECT_EQ(cache.Begin("c", "1", "other", r, 1, t0 + 6ms), L::kAnswered);
+}
+
+TEST(RequestCache, ExpiredRefusalsAreForgotten) {
+  using namespace std::chrono_literals;
+  RequestCache cache(10, 1 << 20, 250ms);
+  const auto t0 = RequestCache::Clock::time_point{} + 1h;
+  std::shared_ptr<const dds::PlanMessage> r;
+  for (const char* id : {"1", "2", "3"}) {
+    cache.Begin("c", id, "req", r, 0, t0);
+    cache.Refuse("c", id, 0, t0);
+  }
+  EXPECT_EQ(cache.size(), 3u);
+  EXPECT_EQ(cache.Begin("d", "1", "req", r, 0, t0 + 1s), L::kNew);
+  EXPECT_EQ(cache.size(), 1u) << "only d/1 is left";
+}
+
 }  // namespace
 }  // namespace tlqr::server
