@@ -42,10 +42,12 @@ RequestCache::Lookup RequestCache::Begin(const std::string& client_id,
   if (e.refused) {
     // A copy sent before the client could read the refusal: answered by it. A later one (a
     // retry after it), one at a higher epoch (re-addressed) or with other content: anew.
-    if (e.content == content && epoch <= e.refused_epoch && now - e.refused_at < holdoff_) {
+    const bool unwritten = e.refused_at == Clock::time_point::max();
+    if (e.content == content && epoch <= e.refused_epoch && (unwritten || now - e.refused_at < holdoff_)) {
       return Lookup::kRefused;
     }
     e.refused = false;
+    e.refused_at = Clock::time_point::max();
     e.content = content;
     return Lookup::kNew;
   }
@@ -75,18 +77,29 @@ bool RequestCache::Finish(const std::string& client_id, const std::string& reque
 }
 
 bool RequestCache::Refuse(const std::string& client_id, const std::string& request_id, int epoch,
-                          Clock::time_point now) {
+                          const std::string& plan_id) {
   std::lock_guard lock(mutex_);
-  ExpireRefusals(now);
   auto it = entries_.find(Key{client_id, request_id});
   if (it == entries_.end()) return true;  // never begun (e.g. no ids): nothing to record
   Entry& e = it->second;
   if (e.reply) return false;
   e.refused = true;
-  e.refused_at = now;
+  e.refusal = plan_id;
+  e.refused_at = Clock::time_point::max();
   e.refused_epoch = epoch;
-  refusals_.emplace_back(it->first, now);
   return true;
+}
+
+void RequestCache::RefusalWritten(const std::string& client_id, const std::string& request_id,
+                                  const std::string& plan_id, Clock::time_point now) {
+  std::lock_guard lock(mutex_);
+  ExpireRefusals(now);
+  auto it = entries_.find(Key{client_id, request_id});
+  if (it == entries_.end()) return;
+  Entry& e = it->second;
+  if (!e.refused || e.refusal != plan_id || e.refused_at != Clock::time_point::max()) return;
+  e.refused_at = now;
+  refusals_.emplace_back(it->first, now);
 }
 
 void RequestCache::Evict() {

@@ -6,10 +6,11 @@
 /// an invalid request. Bounded: the oldest answered entries are forgotten first.
 ///
 /// A transient refusal (busy, internal_error) is not kept as the answer: a retry after it is
-/// served anew. But copies of the request that reach the server within the refusal hold-off
-/// (`holdoff`) after it, at the refused target epoch or lower, were sent before the client
-/// could have read the refusal (e.g. resends queued while the server stalled): the refusal
-/// answers them too, so that one request id gets one answer (docs/protocol.md, retries).
+/// served anew. But copies of the request that reach the server before the refusal is
+/// written or within the refusal hold-off (`holdoff`) after, at the refused target epoch or
+/// lower, were sent before the client could have read it (e.g. resends queued while the
+/// server stalled): the refusal answers them too, so that one request id gets one answer
+/// (docs/protocol.md, retries).
 
 #include <chrono>
 #include <cstdint>
@@ -49,11 +50,15 @@ class RequestCache {
                const std::string& content, std::shared_ptr<const dds::PlanMessage>& reply,
                int epoch = 0, Clock::time_point now = Clock::now());
 
-  /// A transient refusal of a pending request, published at `epoch` at `now`: not kept as
-  /// the answer, but copies within the hold-off get Lookup::kRefused. False when the request
-  /// was already answered (a reply must not go out twice).
+  /// A transient refusal `plan_id` of a pending request at `epoch`, about to be written: not
+  /// kept as the answer, but copies get Lookup::kRefused until the hold-off after
+  /// RefusalWritten(). False when the request was already answered (a reply must not go out
+  /// twice).
   bool Refuse(const std::string& client_id, const std::string& request_id, int epoch,
-              Clock::time_point now = Clock::now());
+              const std::string& plan_id);
+  /// Refusal `plan_id` was written (or its write failed) at `now`: the hold-off starts.
+  void RefusalWritten(const std::string& client_id, const std::string& request_id,
+                      const std::string& plan_id, Clock::time_point now = Clock::now());
 
   /// Records the reply; false when it was already answered (a reply must not go out twice).
   /// Transient outcomes (busy) are not kept: `keep` false forgets the entry instead.
@@ -69,8 +74,9 @@ class RequestCache {
     std::shared_ptr<const dds::PlanMessage> reply;  ///< null while pending
     std::size_t bytes = 0;
     std::list<Key>::iterator order;  ///< position in answered_ (valid once answered)
-    bool refused = false;            ///< refused (transient) at `refused_at`, `refused_epoch`
-    Clock::time_point refused_at{};
+    bool refused = false;            ///< refused (transient) by `refusal` at `refused_epoch`
+    std::string refusal;             ///< the refusal's plan_id
+    Clock::time_point refused_at = Clock::time_point::max();  ///< written at; max: not yet
     int refused_epoch = 0;
   };
   void Evict();

@@ -230,6 +230,10 @@ struct Server::Impl {
     }
   }
 
+  static bool IsRefusal(const dds::PlanMessage& m) {
+    return m.plan.revision == 0 && (m.plan.status == Status::kBusy || m.plan.status == Status::kInternalError);
+  }
+
   /// Writes a plan and records it in this server's own store (its plan reader does not get
   /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
   void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
@@ -241,6 +245,15 @@ struct Server::Impl {
       deferred_ready.Trigger();
       return;
     }
+    // A transient refusal (Reply(), Keep::kForget): the cache's hold-off for copies of its
+    // request starts once it is written (or its write failed), whatever happens below.
+    struct RefusalGuard {
+      RequestCache* cache;
+      const dds::PlanMessage* m;
+      ~RefusalGuard() {
+        if (cache) cache->RefusalWritten(m->client_id, m->request_id, m->plan.plan_id);
+      }
+    } refusal_guard{IsRefusal(*m) ? &cache : nullptr, m.get()};
     const auto now = Clock::now();
     // A reply to a sample whose ids break their limit (docs/protocol.md, Limits): no client
     // can have such an id, so nothing of it is kept: not in the store, and its plan instance
@@ -321,7 +334,7 @@ struct Server::Impl {
     // taken within the hold-off (request_cache.hpp; docs/protocol.md, retries).
     if (keep != Keep::kBypass &&
         !(keep == Keep::kCache ? cache.Finish(m.client_id, m.request_id, reply, true)
-                               : cache.Refuse(m.client_id, m.request_id, reply->target_epoch))) {
+                               : cache.Refuse(m.client_id, m.request_id, reply->target_epoch, reply->plan.plan_id))) {
       spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
       return;
     }

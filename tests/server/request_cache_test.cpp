@@ -61,19 +61,23 @@ TEST(RequestCache, OldestAnsweredEntriesAreEvicted) {
   EXPECT_EQ(cache.Begin("c", "3", "req", r), L::kAnswered);
 }
 
-// A transient refusal (busy) answers the copies of the request that reach the server within
-// the hold-off after it (sent before the client could read it): one request id, one answer.
-TEST(RequestCache, CopiesOfARefusedRequestWithinTheHoldoffAreAnsweredByTheRefusal) {
+// A transient refusal (busy) answers the copies of the request taken before it is written
+// and within the hold-off after (sent before the client could read it): one id, one answer.
+TEST(RequestCache, CopiesOfARefusedRequestUntilTheHoldoffAreAnsweredByTheRefusal) {
   using namespace std::chrono_literals;
   RequestCache cache(10, 1 << 20, 250ms);
   const auto t0 = RequestCache::Clock::time_point{} + 1h;
   std::shared_ptr<const dds::PlanMessage> r;
   ASSERT_EQ(cache.Begin("c", "1", "req", r, 0, t0), L::kNew);
-  EXPECT_TRUE(cache.Refuse("c", "1", 0, t0));
-  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 1ms), L::kRefused) << "a resend queued before the busy";
-  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 249ms), L::kRefused);
-  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 250ms), L::kNew) << "a retry after the hold-off: anew";
-  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 251ms), L::kPending);
+  EXPECT_TRUE(cache.Refuse("c", "1", 0, "busy-1"));
+  // Not written yet (e.g. the writer is stalled): however long, copies are absorbed.
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 10s), L::kRefused) << "a resend queued before the busy";
+  cache.RefusalWritten("c", "1", "other-plan", t0 + 10s);  // not this refusal: no effect
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 20s), L::kRefused);
+  cache.RefusalWritten("c", "1", "busy-1", t0 + 20s);
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 20s + 249ms), L::kRefused);
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 20s + 250ms), L::kNew) << "a retry after the hold-off: anew";
+  EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 20s + 251ms), L::kPending);
 }
 
 TEST(RequestCache, ARefusedRequestReaddressedOrChangedIsServedAnew) {
@@ -82,14 +86,16 @@ TEST(RequestCache, ARefusedRequestReaddressedOrChangedIsServedAnew) {
   const auto t0 = RequestCache::Clock::time_point{} + 1h;
   std::shared_ptr<const dds::PlanMessage> r;
   cache.Begin("c", "1", "req", r, 0, t0);
-  ASSERT_TRUE(cache.Refuse("c", "1", 0, t0));
+  ASSERT_TRUE(cache.Refuse("c", "1", 0, "busy-1"));
+  cache.RefusalWritten("c", "1", "busy-1", t0);
   // At a higher target epoch the client has moved it: the busy (epoch 0) is fenced off there.
   EXPECT_EQ(cache.Begin("c", "1", "req", r, 1, t0 + 1ms), L::kNew);
-  ASSERT_TRUE(cache.Refuse("c", "1", 1, t0 + 2ms));
+  ASSERT_TRUE(cache.Refuse("c", "1", 1, "busy-2"));
+  cache.RefusalWritten("c", "1", "busy-2", t0 + 2ms);
   EXPECT_EQ(cache.Begin("c", "1", "req", r, 0, t0 + 3ms), L::kRefused) << "a lower epoch's copy";
   EXPECT_EQ(cache.Begin("c", "1", "other", r, 1, t0 + 4ms), L::kNew) << "other content: as after any refusal";
   EXPECT_TRUE(cache.Finish("c", "1", Reply("p1"), true));
-  EXPECT_FALSE(cache.Refuse("c", "1", 1, t0 + 5ms)) << "answered: no refusal after the answer";
+  EXPECT_FALSE(cache.Refuse("c", "1", 1, "busy-3")) << "answered: no refusal after the answer";
   EXPECT_EQ(cache.Begin("c", "1", "other", r, 1, t0 + 6ms), L::kAnswered);
 }
 
@@ -100,7 +106,8 @@ TEST(RequestCache, ExpiredRefusalsAreForgotten) {
   std::shared_ptr<const dds::PlanMessage> r;
   for (const char* id : {"1", "2", "3"}) {
     cache.Begin("c", id, "req", r, 0, t0);
-    cache.Refuse("c", id, 0, t0);
+    cache.Refuse("c", id, 0, id);
+    cache.RefusalWritten("c", id, id, t0);
   }
   EXPECT_EQ(cache.size(), 3u);
   EXPECT_EQ(cache.Begin("d", "1", "req", r, 0, t0 + 1s), L::kNew);
