@@ -7,16 +7,17 @@
 #include <set>
 #include <stdexcept>
 
-#include "codec.hpp"
+#include "dispatch.hpp"
+#include "intake.hpp"
+#include "monitor_link.hpp"
+#include "reply.hpp"
 #include "tlqr/dds/mapping.hpp"
 #include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/dds/server_directory.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "monitor.hpp"
 #include "plan_store.hpp"
-#include "tlqr/planner/planner.hpp"
 #include "tlqr/types/limits.hpp"
-#include "tlqr/types/validate.hpp"
 #include "request_cache.hpp"
 #include "ros2_door.hpp"
 #include "tlqr/runtime/version.hpp"
@@ -26,24 +27,6 @@ namespace tlqr::server {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr dds_attach_t kStop = 2, kPlans = 3, kStatus = 4, kDeferred = 5;
-
-/// True on a thread that holds Impl::intake (see there).
-thread_local bool t_in_intake = false;
-
-/// How a reply touches the idempotency cache.
-enum class Keep {
-  kCache,   ///< the answer to this request: a retry gets it again
-  kForget,  ///< transient (busy, internal error): a retry is handled anew
-  kBypass,  ///< not about the cached request (an id reused with other content)
-};
-
-/// A request refused before it reaches a solver.
-struct Rejection : std::runtime_error {
-  Rejection(Status s, const std::string& message, Keep k = Keep::kCache)
-      : std::runtime_error(message), status(s), keep(k) {}
-  Status status;
-  Keep keep;
-};
 }  // namespace
 
 struct Server::Impl {
@@ -60,19 +43,36 @@ struct Server::Impl {
   dds::ServerDirectory directory;          // the live servers
   dds::GuardCondition stop;
   // Requests are taken on Cyclone's delivering thread (a request listener: no wake-up of a
-  // thread of ours before the solver's). Intake (taking plans, statuses and requests, and
-  // judging them) runs under `intake`, there or on the main thread, never both at once, and
-  // in that order, so a retry's reply and a client's sticky owner are known before its
-  // request is judged. Plans are never written under `intake`: a write can wait for
-  // acknowledgements that Cyclone's receive thread, waiting for `intake`, would have to
-  // process. Those writes (refusals, repeated replies, takeovers) are deferred to the main
-  // thread; solved replies are written by the solver threads.
-  std::mutex intake;
-  std::mutex deferred_mutex;
-  std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> deferred;
+  // thread of ours before the solver's). Taking in (plans, statuses and requests, and
+  // judging them) runs under `intake_mutex`, there or on the main thread, never both at
+  // once, and in that order, so a retry's reply and a client's sticky owner are known before
+  // its request is judged. Plans are never written under `intake_mutex`: a write can wait
+  // for acknowledgements that Cyclone's receive thread, waiting for the mutex, would have to
+  // process. So a DDS request's job carries two sinks (ReplyTo): `deferred` for what is
+  // answered while it is taken in (refusals, repeated replies; also takeovers), written by
+  // the main thread, and `writer` for its solved reply, written by the solver thread.
+  std::mutex intake_mutex;
   dds::GuardCondition deferred_ready;
+  std::shared_ptr<ReplySink> writer;          // writes to the plan topic now (WritePlan)
+  std::shared_ptr<DeferredReplies> deferred;  // flushed to `writer` by the main thread
+  ReplyTo dds_reply;                          // {deferred, writer}
   RequestCache cache;
   PlanStore store;
+  // Replies waiting until the plan writer matches their requester's plan reader (Publish).
+  struct AwaitingMatch {
+    std::shared_ptr<const dds::PlanMessage> reply;
+    const char* what;
+    Clock::time_point since;
+  };
+  std::mutex awaiting_mutex;
+  std::vector<AwaitingMatch> awaiting_match;  // under awaiting_mutex
+  static constexpr auto kRequesterMatchWait = std::chrono::seconds(10);
+  static constexpr std::size_t kMaxMatchedRequesters = 16384;
+  std::mutex matched_mutex;
+  std::set<std::string> matched_requesters;  // participants whose plan reader matched
+  Replier replier;
+  Dispatch dispatch;
+  Intake intake;
   std::mutex written_mutex;
   std::map<std::string, Clock::time_point> written;  // clients this server's writer holds
   std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
@@ -87,12 +87,11 @@ struct Server::Impl {
   std::unique_ptr<ReplanMonitor> monitor;
   std::unique_ptr<Ros2Door> ros2;  // [ros2] enabled (docs/ros2.md)
   std::atomic<bool> draining{false};
-  std::atomic<std::uint64_t> plan_seq{0}, requests_total{0}, replies_total{0}, busy_total{0},
-      ignored_total{0}, dropped_total{0}, unknown_target_total{0}, absorbed_total{0};
+  std::atomic<std::uint64_t> replies_total{0}, ignored_total{0}, unknown_target_total{0};
   // Requests addressed to a server that is not live in this server's view (a mistyped or
   // stale target, a server that died or is monitor-only), by (client id, request id): held
   // for one lease, since the target may be a server whose status has not reached this one
-  // yet, then answered by the client's owner (docs/protocol.md "Routing"). Under `intake`.
+  // yet, then answered by the client's owner (docs/protocol.md "Routing"). Under `intake_mutex`.
   struct Held {
     std::shared_ptr<const dds::RequestMessage> request;
     Clock::time_point since;  ///< the first copy's arrival
@@ -117,22 +116,28 @@ struct Server::Impl {
         directory(participant),
         stop(participant),
         deferred_ready(participant),
-        cache(config.cache_entries, config.cache_bytes, config.refusal_holdoff) {
-    if (config.monitor.enabled || config.monitor_only) {
-      MonitorConfig monitor_config = config.monitor;
-      monitor_config.client_partitions = config.client_partitions;
-      monitor = std::make_unique<ReplanMonitor>(
-          participant, monitor_config,
-          [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
-          [this] { return pool->solves(); }, config.server_id,
-          [this](const dds::PlanMessage& current) {
-            return config.monitor_only || Owner(current.client_id, current.server_id) == config.server_id;
-          },
-          [this](const dds::PlanMessage& revision) {
-            store.Add(revision, Clock::now());
-            if (ros2) ros2->OnPlan(std::make_shared<const dds::PlanMessage>(revision));
-          });
-    }
+        writer(std::make_shared<FunctionSink>(
+            [this](std::shared_ptr<const dds::PlanMessage> m, const char* what) { WritePlan(m, what); })),
+        deferred(std::make_shared<DeferredReplies>([this] { deferred_ready.Trigger(); })),
+        dds_reply{deferred, writer},
+        cache(config.cache_entries, config.cache_bytes, config.refusal_holdoff),
+        replier({config.server_id, config.monitor.default_threshold, [this] { return pool->solves(); },
+                 [this](const std::shared_ptr<const dds::PlanMessage>& reply) {
+                   if (monitor) monitor->Follow(reply);
+                 }},
+                cache),
+        dispatch({config.server_id,
+                  [this](SolveJob job, WorkerPool::Done done) { return pool->Submit(std::move(job), std::move(done)); },
+                  [this] { return pool->capacity(); }},
+                 replier, cache, store),
+        intake({config.default_deadline_ms, [this] { return draining.load(); }}, cache, store, replier, dispatch) {
+    monitor = LinkMonitor(participant, config, *pool, store,
+                          [this](const std::string& client_id, const std::string& sticky) {
+                            return Owner(client_id, sticky);
+                          },
+                          [this](const dds::PlanMessage& revision) {
+                            if (ros2) ros2->OnPlan(std::make_shared<const dds::PlanMessage>(revision));
+                          });
     if (!config.monitor_only) requests.emplace(participant, request_topic, dds::qos::RequestReader());
     if (config.ros2.enabled && !config.monitor_only) {
       ros2 = std::make_unique<Ros2Door>(
@@ -150,22 +155,18 @@ struct Server::Impl {
   }
 
   /// A request from another door (ROS 2): judged like one read from tlqr/plan_request,
-  /// untargeted (its client's owner answers), under `intake`; any thread. False when it is
+  /// untargeted (its client's owner answers), under `intake_mutex`; any thread. False when it is
   /// left to another server.
   bool SubmitForeign(std::shared_ptr<const dds::RequestMessage> m) {
-    std::lock_guard lock(intake);
-    t_in_intake = true;
+    std::lock_guard lock(intake_mutex);
     const bool mine = OwnerIsMe(m->client_id);
     if (mine) {
       OnRequest(std::move(m));
     } else {
       ++ignored_total;
     }
-    t_in_intake = false;
     return mine;
   }
-
-  std::string NewPlanId() { return config.server_id + "-" + std::to_string(++plan_seq); }
 
   /// The ownership rule of membership.hpp over the live servers, this one included while it
   /// serves (its own status may not have come back yet).
@@ -230,23 +231,105 @@ struct Server::Impl {
     }
   }
 
+  /// Whether the plan writer has matched a plan reader of participant `sender` (who sent
+  /// the request). Participants seen matched are remembered (a lookup per reply otherwise).
+  /// `refresh`: ask DDS when `sender` is not known matched yet (else only what is known).
+  bool RequesterMatched(const std::string& sender, bool refresh = true) {
+    if (sender.empty()) return true;  // an older client, or unknown: nothing to wait for
+    std::lock_guard lock(matched_mutex);
+    if (matched_requesters.count(sender)) return true;
+    if (!refresh) return false;
+    RefreshMatchedLocked();
+    return matched_requesters.count(sender) > 0;
+  }
+
+  /// Learns the participants of the plan readers matched now (matched_mutex held).
+  void RefreshMatchedLocked() {
+    if (matched_requesters.size() > kMaxMatchedRequesters) matched_requesters.clear();
+    for (auto& p : plans.MatchedReaderParticipants()) matched_requesters.insert(std::move(p));
+  }
+
+  /// The writer sink: a reply to a participant whose plan reader this server's plan writer
+  /// has not matched yet waits (main thread, up to kRequesterMatchWait) until it has:
+  /// discovery runs each way on its own, a request can arrive first, and what the
+  /// transient-local writer wrote before it matched a reader reaches that reader only as the
+  /// latest plan per client (the replies before it were lost: reliability.burst_loss,
+  /// docs/protocol.md "Pitfalls"). Others are written now (WriteNow).
+  /// The ROS 2 door gets the plan first and at once: its service replies go on their own
+  /// topic, and a ROS 2 client need not read tlqr/plan, so the native write is not held for it.
+  void WritePlan(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
+    const bool ros2_reply = ros2 && ros2->OnPlan(m);
+    if (!ros2_reply && !RequesterMatched(m->requester)) {
+      spdlog::debug("{} {}/{}: waiting until the plan writer matches the requester's plan reader", what,
+                    m->client_id, m->request_id);
+      {
+        std::lock_guard lock(awaiting_mutex);
+        awaiting_match.push_back({m, what, Clock::now()});
+      }
+      deferred_ready.Trigger();  // wakes the main thread, which looks again every 5 ms
+      return;
+    }
+    WriteNow(m, what);
+  }
+
+  /// Replies that wait for their requester's plan reader (Publish): written once it matched,
+  /// or once kRequesterMatchWait passed (a participant that reads no plans; the requester is
+  /// then taken as matched), or all at once when `all`. Main thread.
+  void PublishAwaitingMatch(bool all = false) {
+    std::vector<AwaitingMatch> waiting;
+    {
+      std::lock_guard lock(awaiting_mutex);
+      if (awaiting_match.empty()) return;
+      waiting.swap(awaiting_match);
+    }
+    const auto now = Clock::now();
+    {
+      std::lock_guard lock(matched_mutex);
+      RefreshMatchedLocked();  // one look at DDS for the whole pass
+    }
+    std::vector<AwaitingMatch> still;
+    for (auto& a : waiting) {
+      const bool expired = now - a.since >= kRequesterMatchWait;
+      if (!all && !expired && !RequesterMatched(a.reply->requester, /*refresh=*/false)) {
+        still.push_back(std::move(a));
+        continue;
+      }
+      if (expired) {
+        spdlog::warn("{} {}/{}: no plan reader of the requester matched within {} ms; written anyway", a.what,
+                     a.reply->client_id, a.reply->request_id,
+                     std::chrono::duration_cast<std::chrono::milliseconds>(kRequesterMatchWait).count());
+        std::lock_guard lock(matched_mutex);
+        matched_requesters.insert(a.reply->requester);
+      }
+      try {
+        WriteNow(a.reply, a.what);
+      } catch (const std::exception& e) {
+        spdlog::error("{} to {}/{} failed: {}", a.what, a.reply->client_id, a.reply->request_id, e.what());
+      }
+    }
+    if (!still.empty()) {
+      std::lock_guard lock(awaiting_mutex);
+      awaiting_match.insert(awaiting_match.end(), std::make_move_iterator(still.begin()),
+                            std::make_move_iterator(still.end()));
+    }
+  }
+
+  bool HasAwaitingMatch() {
+    std::lock_guard lock(awaiting_mutex);
+    return !awaiting_match.empty();
+  }
+
+  /// Writes a plan now and records it in this server's own store (its plan reader does not
+  /// get this participant's plans back: no local delivery, wake-up and copy on the reply
+  /// path). Never under `intake_mutex` (see there).
   static bool IsRefusal(const dds::PlanMessage& m) {
     return m.plan.revision == 0 && (m.plan.status == Status::kBusy || m.plan.status == Status::kInternalError);
   }
 
-  /// Writes a plan and records it in this server's own store (its plan reader does not get
-  /// this participant's plans back: no local delivery, wake-up and copy on the reply path).
-  void Publish(const std::shared_ptr<const dds::PlanMessage>& m, const char* what = "reply") {
-    if (t_in_intake) {
-      {
-        std::lock_guard lock(deferred_mutex);
-        deferred.emplace_back(m, what);
-      }
-      deferred_ready.Trigger();
-      return;
-    }
-    // A transient refusal (Reply(), Keep::kForget): the cache's hold-off for copies of its
-    // request starts once it is written (or its write failed), whatever happens below.
+  void WriteNow(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
+    // A transient refusal (Keep::kForget): the cache's hold-off for copies of its request
+    // starts once it is written (or its write failed), whatever happens below
+    // (request_cache.hpp; docs/protocol.md, retries).
     struct RefusalGuard {
       RequestCache* cache;
       const dds::PlanMessage* m;
@@ -272,202 +355,24 @@ struct Server::Impl {
       return;
     }
     store.Add(m, now);
-    if (ros2) ros2->OnPlan(m);
     spdlog::debug("{} {}/{}: {} ({}) epoch {}", what, m->client_id, m->request_id,
                   ToString(m->plan.status), m->plan.plan_id, m->target_epoch);
   }
 
-  /// A copy of a plan that exists (a retry's cached reply, another server's reply, an
-  /// orphan) republished by this server: it names this server as publisher and, for a
-  /// reply, the target epoch of the request it now answers.
-  std::shared_ptr<const dds::PlanMessage> Restamp(const dds::PlanMessage& existing, int epoch) const {
-    auto copy = std::make_shared<dds::PlanMessage>(existing);
-    copy->target_epoch = std::max(existing.target_epoch, epoch);
-    copy->publisher = config.server_id;
-    return copy;
-  }
-
-  /// Fencing (docs/protocol.md): the target epoch a solved reply to `m` is published at, or nullopt
-  /// when the client has re-addressed the request to another server meanwhile (every
-  /// server reads every request sample), so this server's answer would be a stale one.
-  std::optional<int> StillMine(const dds::RequestMessage& m) const {
-    const auto a = store.Address(m.client_id, m.request_id);
-    if (!a || a->epoch <= m.target_epoch) return m.target_epoch;
-    if (a->target == config.server_id) return a->epoch;  // moved away and back to us
-    return std::nullopt;  // another server's, or an epoch known only from its answer
-  }
-
-  /// `echo`: the reply carries the request (for replanning: only requests that passed
-  /// validation and were solved, so a reply's size stays bounded whatever a request holds).
-  /// `note`: added to the message (a request answered for an unknown target).
-  void Reply(const dds::RequestMessage& m, Plan plan, Keep keep, bool echo = false,
-             int epoch = -1, const std::string& note = {}) {
-    if (plan.status == Status::kBusy) ++busy_total;
-    // Never a NaN or an infinity in a reply (the planner already turns them into
-    // internal_error; this also covers a plan that did not come from it).
-    if (const std::string field = NonFiniteField(plan); !field.empty()) {
-      plan = Plan::Failure(Status::kInternalError,
-                           "server: the plan's " + field + " is not finite; retry, or change the request");
-      keep = keep == Keep::kBypass ? keep : Keep::kForget;
-      echo = false;
-    }
-    if (!note.empty()) plan.message = plan.message.empty() ? note : plan.message + " (" + note + ")";
-    plan.message = BoundMessage(std::move(plan.message));
-    plan.plan_id = NewPlanId();
-    plan.revision = 0;
-    plan.start_step = 0;
-    auto reply = std::make_shared<dds::PlanMessage>();
-    reply->client_id = m.client_id;
-    reply->request_id = m.request_id;
-    reply->plan = std::move(plan);
-    reply->replan_threshold = m.request.replan_threshold.value_or(config.monitor.default_threshold);
-    reply->server_id = config.server_id;
-    reply->solves_total = pool->solves();
-    if (echo) {
-      reply->request = m.request;
-      reply->request.warm_start.reset();
-    }
-    reply->requester = m.sender;
-    reply->target_epoch = epoch >= 0 ? epoch : m.target_epoch;
-    reply->publisher = config.server_id;
-    // A transient refusal is not the answer kept, but it answers the copies of the request
-    // taken within the hold-off (request_cache.hpp; docs/protocol.md, retries).
-    if (keep != Keep::kBypass &&
-        !(keep == Keep::kCache ? cache.Finish(m.client_id, m.request_id, reply, true)
-                               : cache.Refuse(m.client_id, m.request_id, reply->target_epoch, reply->plan.plan_id))) {
-      spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
-      return;
-    }
-    // The in-process monitor learns the plan before the client can report on it (over the
-    // plan topic a fast client's first report could overtake it and be ignored).
-    if (monitor) monitor->Follow(reply);
-    Publish(reply);
-  }
-
-  /// The one place where a request becomes a reply (now, or when its solve finishes).
-  /// `note`: for the reply's message (UnknownTargetNote()).
+  /// A request this server answers (`note`: for the reply's message, UnknownTargetNote()).
   void OnRequest(std::shared_ptr<const dds::RequestMessage> m, const std::string& note = {}) {
-    ++requests_total;
-    try {
-      Admit(m, note);
-    } catch (const Rejection& r) {
-      Reply(*m, Plan::Failure(r.status, r.what()), r.keep, false, -1, note);
-    } catch (const std::exception& e) {
-      Reply(*m, Plan::Failure(Status::kInternalError, std::string("server: ") + e.what()), Keep::kForget,
-            false, -1, note);
-    }
+    intake.Submit(std::move(m), dds_reply, note);
   }
 
-  void Admit(const std::shared_ptr<const dds::RequestMessage>& m, const std::string& note) {
-    if (m->client_id.empty() || m->request_id.empty()) {
-      throw Rejection(Status::kInvalidRequest,
-                      "client_id, request_id: must not be empty; give every request an id",
-                      Keep::kBypass);
-    }
-    // A sample that breaks a rule of the wire (mapping.hpp): refused, not cached (a retry
-    // gets the same answer anyway, and the ids themselves may be what is wrong).
-    if (!m->refused.empty()) throw Rejection(Status::kInvalidRequest, m->refused, Keep::kBypass);
-    std::shared_ptr<const dds::PlanMessage> cached;
-    switch (cache.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached, m->target_epoch)) {
-      case RequestCache::Lookup::kPending:
-        return;  // the reply to the first copy answers this retry too
-      case RequestCache::Lookup::kRefused:
-        // Sent before the client could read the refusal just published (e.g. resends queued
-        // while this server stalled): that refusal is its answer; a second one would make
-        // two answers to one request id.
-        ++absorbed_total;
-        spdlog::debug("copy of {}/{} (target epoch {}) absorbed: refused just now", m->client_id,
-                      m->request_id, m->target_epoch);
-        return;
-      case RequestCache::Lookup::kAnswered: {
-        // If the request was answered at a higher epoch meanwhile (it went to another
-        // server, which answered, and now comes back), that answer is the one that counts.
-        auto existing = store.Reply(m->client_id, m->request_id);
-        if (!existing || existing->target_epoch <= cached->target_epoch) existing = cached;
-        spdlog::debug("retry {}/{}: same reply again ({})", m->client_id, m->request_id,
-                      existing->plan.plan_id);
-        Publish(Restamp(*existing, m->target_epoch));
-        return;
-      }
-      case RequestCache::Lookup::kConflict:
-        throw Rejection(Status::kInvalidRequest,
-                        "request_id: " + Quote(m->request_id) +
-                            " was already used for a different request; use a new request id",
-                        Keep::kBypass);
-      case RequestCache::Lookup::kNew:
-        break;
-    }
-    // A retry that reaches a new owner (its first server died or left): the reply that is
-    // already on the plan topic is the answer; solving anew could give a different plan.
-    if (auto existing = store.Reply(m->client_id, m->request_id)) {
-      spdlog::info("retry {}/{}: republishing the reply of {} ({})", m->client_id, m->request_id,
-                   existing->server_id, existing->plan.plan_id);
-      if (cache.Finish(m->client_id, m->request_id, existing, true)) {
-        Publish(Restamp(*existing, m->target_epoch));
-      }
-      return;
-    }
-    if (draining) {
-      throw Rejection(Status::kBusy, "server is shutting down; retry (another server may answer)",
-                      Keep::kForget);
-    }
-    const StatusMessage valid = ValidateRequest(m->request);
-    if (!valid.ok()) throw Rejection(Status::kInvalidRequest, valid.message);
-    const double budget_ms = m->request.deadline_ms.value_or(config.default_deadline_ms);
-    const auto deadline = Clock::now() + std::chrono::microseconds(static_cast<long long>(budget_ms * 1000));
-    auto done = [this, m, note, received = Clock::now()](Plan plan) {
-      spdlog::debug("solved {}/{}: {:.3f} ms in the server, {:.3f} ms solving", m->client_id,
-                    m->request_id, std::chrono::duration<double, std::milli>(Clock::now() - received).count(),
-                    plan.details.solve_time_ms);
-      const Keep keep = plan.status == Status::kInternalError ? Keep::kForget : Keep::kCache;
-      // Fencing: the client may have moved the request to another server while this one
-      // solved it (e.g. this server was frozen or cut off past its lease): then that
-      // server's answer counts and this one is dropped, not published.
-      const auto epoch = StillMine(*m);
-      if (!epoch) {
-        ++dropped_total;
-        const auto a = store.Address(m->client_id, m->request_id);
-        spdlog::info("solved {}/{} dropped: the client re-addressed it to {} (target epoch {} > {})",
-                     m->client_id, m->request_id, a ? a->target : "?", a ? a->epoch : -1, m->target_epoch);
-        cache.Finish(m->client_id, m->request_id, nullptr, false);
-        return;
-      }
-      try {
-        Reply(*m, std::move(plan), keep, /*echo=*/true, *epoch, note);
-      } catch (const std::exception& e) {
-        spdlog::error("reply to {}/{} failed: {}", m->client_id, m->request_id, e.what());
-      }
-    };
-    if (!pool->Submit(SolveJob{m->request, deadline}, done)) {
-      throw Rejection(Status::kBusy,
-                      "server busy: " + std::to_string(pool->capacity()) +
-                          " requests already queued; retry later",
-                      Keep::kForget);
-    }
-    spdlog::debug("queued {}/{} (target epoch {})", m->client_id, m->request_id, m->target_epoch);
-  }
-
-  /// Writes what intake deferred (main thread, not under `intake`).
+  /// Writes what was answered while taken in (main thread, not under `intake_mutex`).
   void PublishDeferred() {
     deferred_ready.Reset();
-    std::vector<std::pair<std::shared_ptr<const dds::PlanMessage>, const char*>> batch;
-    {
-      std::lock_guard lock(deferred_mutex);
-      batch.swap(deferred);
-    }
-    for (const auto& [m, what] : batch) {
-      try {
-        Publish(m, what);
-      } catch (const std::exception& e) {
-        spdlog::error("{} to {}/{} failed: {}", what, m->client_id, m->request_id, e.what());
-      }
-    }
+    deferred->Flush(*writer);
   }
 
-  /// Plans, membership, then requests (see `intake`); on any thread.
-  void Intake() {
-    std::lock_guard lock(intake);
-    t_in_intake = true;
+  /// Plans, membership, then requests (see `intake_mutex`); on any thread.
+  void TakeIn() {
+    std::lock_guard lock(intake_mutex);
     try {
       TakePlans();
       directory.Poll();
@@ -475,7 +380,6 @@ struct Server::Impl {
     } catch (const std::exception& e) {
       spdlog::error("intake: {}", e.what());
     }
-    t_in_intake = false;
   }
 
   void TakeRequests() {
@@ -519,7 +423,7 @@ struct Server::Impl {
     });
   }
 
-  /// A request for an unknown target (Route::kUnknownTarget; under `intake`).
+  /// A request for an unknown target (Route::kUnknownTarget; under `intake_mutex`).
   void Hold(const std::shared_ptr<const dds::RequestMessage>& m) {
     // Answered already (e.g. an earlier copy, released here): the owner answers a resend at
     // once, with that reply (Admit() republishes it).
@@ -538,10 +442,11 @@ struct Server::Impl {
     }
     if (held.size() >= kMaxHeld) {
       if (OwnerIsMe(m->client_id)) {
-        ++requests_total;
-        Reply(*m, Plan::Failure(Status::kBusy, "server busy: " + std::to_string(kMaxHeld) +
-                                                   " requests for unknown target servers wait already; retry later"),
-              Keep::kBypass, false, -1, UnknownTargetNote(m->target_server));
+        intake.Count();
+        replier.Refuse(*m, {Status::kBusy, "server busy: " + std::to_string(kMaxHeld) +
+                                               " requests for unknown target servers wait already; retry later",
+                            Keep::kBypass},
+                       *deferred, UnknownTargetNote(m->target_server));
       } else {
         ++ignored_total;
       }
@@ -554,7 +459,7 @@ struct Server::Impl {
 
   /// Held requests whose lease is over go to the client's owner; those whose target came
   /// up, that another server answered or that the client sent elsewhere are dropped.
-  /// Main thread, under `intake`.
+  /// Main thread, under `intake_mutex`.
   void ReleaseHeld() {
     const auto now = Clock::now();
     for (auto it = held.begin(); it != held.end();) {
@@ -639,7 +544,7 @@ struct Server::Impl {
       spdlog::info("takeover: client {} (plan {} rev {} of {})", p->client_id, p->plan.plan_id,
                    p->plan.revision, p->server_id);
       try {
-        Publish(Restamp(*p, p->target_epoch), "republish");
+        deferred->Send(replier.Restamp(*p, p->target_epoch), "republish");
       } catch (const std::exception& e) {
         spdlog::warn("takeover of {} not republished: {}", p->client_id, e.what());
       }
@@ -687,10 +592,10 @@ struct Server::Impl {
     s.queue_depth = pool->queued();
     s.queue_capacity = pool->capacity();
     s.in_flight = pool->running();
-    s.requests_total = requests_total;
+    s.requests_total = intake.requests_total();
     s.replies_total = replies_total;
     s.solves_total = pool->solves();
-    s.busy_total = busy_total;
+    s.busy_total = replier.busy_total();
     s.replans_total = monitor ? monitor->replans() : 0;
     s.draining = draining;
     s.accepts_requests = !config.monitor_only;
@@ -706,7 +611,7 @@ struct Server::Impl {
     s.load = s.workers > 0 ? static_cast<double>(s.queue_depth + s.in_flight) / s.workers : 0;
     s.clients = static_cast<int>(store.held());
     s.ignored_total = ignored_total;
-    s.fenced_total = store.fenced() + dropped_total + (monitor ? monitor->fenced() : 0);
+    s.fenced_total = store.fenced() + dispatch.dropped_total() + (monitor ? monitor->fenced() : 0);
     char host[256] = {};
     gethostname(host, sizeof host - 1);
     s.host = host;
@@ -730,24 +635,20 @@ int Server::Run() {
   waitset.Attach(s.directory.read_condition(), kStatus);
   waitset.Attach(s.deferred_ready.get(), kDeferred);
   waitset.Attach(s.stop.get(), kStop);
-  if (s.requests) s.requests->OnDataAvailable([&s] { s.Intake(); });
+  if (s.requests) s.requests->OnDataAvailable([&s] { s.TakeIn(); });
   if (s.ros2) s.ros2->Start();
   auto adopt = [&s] {
-    std::lock_guard lock(s.intake);
-    t_in_intake = true;
+    std::lock_guard lock(s.intake_mutex);
     s.AdoptOrphans();
-    t_in_intake = false;
   };
   auto release = [&s] {
-    std::lock_guard lock(s.intake);
+    std::lock_guard lock(s.intake_mutex);
     if (s.held.empty()) return;
-    t_in_intake = true;
     try {
       s.ReleaseHeld();
     } catch (const std::exception& e) {
       spdlog::error("held requests: {}", e.what());
     }
-    t_in_intake = false;
   };
   auto next_status = Clock::now();
   std::uint64_t generation = s.directory.membership().generation();
@@ -760,15 +661,18 @@ int Server::Run() {
       if (s.monitor) s.monitor->Sweep(s.config.client_idle);
       next_status = Clock::now() + s.config.status_period;
     }
-    waitset.WaitUntil(next_status);
+    // Replies waiting for their requester's plan reader are looked at every 5 ms.
+    waitset.WaitUntil(s.HasAwaitingMatch() ? std::min(next_status, Clock::now() + std::chrono::milliseconds(5))
+                                        : next_status);
     s.CheckStall();
-    s.Intake();
+    s.TakeIn();
     if (const auto g = s.directory.membership().generation(); g != generation) {
       generation = g;
       adopt();
     }
     release();
     s.PublishDeferred();
+    s.PublishAwaitingMatch();
   }
   // Drain: late requests get `busy`, queued and running ones are solved and answered.
   spdlog::info("shutting down: answering {} queued and {} running requests", s.pool->queued(),
@@ -778,15 +682,17 @@ int Server::Run() {
   const auto grace_end = Clock::now() + s.config.drain_grace;
   waitset.Detach(s.stop.get());
   while (Clock::now() < grace_end) {
-    waitset.WaitUntil(grace_end);
-    s.Intake();
+    waitset.WaitUntil(s.HasAwaitingMatch() ? std::min(grace_end, Clock::now() + std::chrono::milliseconds(5)) : grace_end);
+    s.TakeIn();
     s.PublishDeferred();
+    s.PublishAwaitingMatch();
   }
   if (s.requests) s.requests->StopListening();  // waits for an intake in progress
   if (s.ros2) s.ros2->Stop();
   s.PublishDeferred();
   if (s.monitor) s.monitor->Stop();
   s.pool->Drain();
+  s.PublishAwaitingMatch(/*all=*/true);
   s.PublishStatus();
   if (!s.plans.WaitForAcks(std::chrono::milliseconds(2000))) {
     spdlog::warn("some readers did not acknowledge the last plans");
@@ -794,10 +700,10 @@ int Server::Run() {
   spdlog::info("stopped: {} requests, {} replies, {} solves ({} in-process: {} woke a solver thread, "
                "{} missed polls), {} busy, {} left to other servers, {} for unknown targets answered, "
                "{} solved replies dropped (fencing), {} copies of refused requests absorbed",
-               s.requests_total.load(), s.replies_total.load(),
+               s.intake.requests_total(), s.replies_total.load(),
                s.pool->solves(), s.pool->fast_solves(), s.pool->fast_wakeups(), s.pool->poll_misses(),
-               s.busy_total.load(), s.ignored_total.load(), s.unknown_target_total.load(),
-               s.dropped_total.load(), s.absorbed_total.load());
+               s.replier.busy_total(), s.ignored_total.load(), s.unknown_target_total.load(),
+               s.dispatch.dropped_total(), s.intake.absorbed_total());
   return 0;
 }
 

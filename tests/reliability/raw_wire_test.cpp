@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "dds_domain.hpp"
-#include "support/process.hpp"
+#include "tlqr/process/child_process.hpp"
 #include "tlqr.h"
 
 namespace {
