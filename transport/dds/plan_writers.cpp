@@ -73,6 +73,20 @@ bool PlanWriters::WaitForAcks(std::chrono::milliseconds timeout) const {
   return acked;
 }
 
+std::vector<std::string> PlanWriters::MatchedReaderParticipants() const {
+  std::vector<std::shared_ptr<Writer<tlqr_idl_Plan>>> all{shared_};
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [id, w] : by_client_) all.push_back(w);
+  }
+  std::vector<std::string> out;
+  for (const auto& w : all) {
+    auto some = w->MatchedReaderParticipants();
+    out.insert(out.end(), std::make_move_iterator(some.begin()), std::make_move_iterator(some.end()));
+  }
+  return out;
+}
+
 std::size_t PlanWriters::writers() const {
   std::lock_guard lock(mutex_);
   return 1 + by_client_.size();

@@ -45,6 +45,9 @@ class PlanWriters {
   void Unregister(const tlqr_idl_Plan& sample);
   /// Every writer's data acknowledged by its readers within `timeout`.
   bool WaitForAcks(std::chrono::milliseconds timeout) const;
+  /// The participants of the readers that any of the writers has matched
+  /// (Writer::MatchedReaderParticipants, over every writer).
+  std::vector<std::string> MatchedReaderParticipants() const;
   bool per_client() const { return per_client_; }
   /// Writers that exist now (1 without client partitions).
   std::size_t writers() const;
