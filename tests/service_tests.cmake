@@ -6,7 +6,7 @@ tlqr_add_gtest(dds_test
   SOURCES ${_svc}/transport/dds/mapping_test.cpp ${_svc}/transport/dds/endpoint_test.cpp
           ${_svc}/transport/protocol/membership_test.cpp ${_svc}/transport/protocol/reply_fence_test.cpp
           ${_svc}/support/dds_domain_test.cpp
-  LIBS tlqr_dds)
+  LIBS tlqr_dds tlqr_process)
 tlqr_add_gtest(ros2_mapping_test
   SOURCES ${_svc}/transport/ros2/mapping_test.cpp
   LIBS tlqr_ros2)

@@ -16,7 +16,7 @@
 #include "tlqr/dds/plan_writers.hpp"
 #include "tlqr/dds/topics.hpp"
 #include "dds_domain.hpp"
-#include "integration/process.hpp"
+#include "tlqr/process/process.hpp"
 #include "rng.hpp"
 #include "time_scale.hpp"
 
