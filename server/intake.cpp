@@ -31,9 +31,17 @@ std::optional<Refusal> Intake::Admit(const std::shared_ptr<const dds::RequestMes
   // gets the same answer anyway, and the ids themselves may be what is wrong).
   if (!m->refused.empty()) return Refusal{Status::kInvalidRequest, m->refused, Keep::kBypass};
   std::shared_ptr<const dds::PlanMessage> cached;
-  switch (cache_.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached)) {
+  switch (cache_.Begin(m->client_id, m->request_id, RequestDigest(m->request), cached, m->target_epoch)) {
     case RequestCache::Lookup::kPending:
       return std::nullopt;  // the reply to the first copy answers this retry too
+    case RequestCache::Lookup::kRefused:
+      // Sent before the client could read the refusal just made (e.g. resends queued while
+      // this server stalled): that refusal is its answer; a second one would make two
+      // answers to one request id.
+      ++absorbed_total_;
+      spdlog::debug("copy of {}/{} (target epoch {}) absorbed: refused just now", m->client_id, m->request_id,
+                    m->target_epoch);
+      return std::nullopt;
     case RequestCache::Lookup::kAnswered: {
       // If the request was answered at a higher epoch meanwhile (it went to another
       // server, which answered, and now comes back), that answer is the one that counts.

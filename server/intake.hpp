@@ -49,6 +49,8 @@ class Intake {
   /// Counts a request answered outside Submit() (the DDS front's own busy answers).
   void Count() { ++requests_total_; }
   std::uint64_t requests_total() const { return requests_total_.load(); }
+  /// Copies of a request taken while its refusal answers them (RequestCache::kRefused).
+  std::uint64_t absorbed_total() const { return absorbed_total_.load(); }
 
  private:
   /// The judgement: nullopt when the request needs nothing more from Submit() (answered
@@ -61,7 +63,7 @@ class Intake {
   PlanStore& store_;
   Replier& replier_;
   Dispatch& dispatch_;
-  std::atomic<std::uint64_t> requests_total_{0};
+  std::atomic<std::uint64_t> requests_total_{0}, absorbed_total_{0};
 };
 
 }  // namespace tlqr::server

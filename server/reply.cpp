@@ -67,8 +67,11 @@ void Replier::Reply(const dds::RequestMessage& m, Plan plan, Keep keep, ReplySin
   reply->requester = m.sender;
   reply->target_epoch = epoch >= 0 ? epoch : m.target_epoch;
   reply->publisher = options_.server_id;
+  // A transient refusal is not the answer kept, but it answers the copies of the request
+  // taken until the hold-off after it is written (request_cache.hpp; docs/protocol.md, retries).
   if (keep != Keep::kBypass &&
-      !cache_.Finish(m.client_id, m.request_id, reply, keep == Keep::kCache)) {
+      !(keep == Keep::kCache ? cache_.Finish(m.client_id, m.request_id, reply, true)
+                             : cache_.Refuse(m.client_id, m.request_id, reply->target_epoch, reply->plan.plan_id))) {
     spdlog::error("second reply to {}/{} suppressed", m.client_id, m.request_id);
     return;
   }

@@ -120,7 +120,7 @@ struct Server::Impl {
             [this](std::shared_ptr<const dds::PlanMessage> m, const char* what) { WritePlan(m, what); })),
         deferred(std::make_shared<DeferredReplies>([this] { deferred_ready.Trigger(); })),
         dds_reply{deferred, writer},
-        cache(config.cache_entries, config.cache_bytes),
+        cache(config.cache_entries, config.cache_bytes, config.refusal_holdoff),
         replier({config.server_id, config.monitor.default_threshold, [this] { return pool->solves(); },
                  [this](const std::shared_ptr<const dds::PlanMessage>& reply) {
                    if (monitor) monitor->Follow(reply);
@@ -322,7 +322,21 @@ struct Server::Impl {
   /// Writes a plan now and records it in this server's own store (its plan reader does not
   /// get this participant's plans back: no local delivery, wake-up and copy on the reply
   /// path). Never under `intake_mutex` (see there).
+  static bool IsRefusal(const dds::PlanMessage& m) {
+    return m.plan.revision == 0 && (m.plan.status == Status::kBusy || m.plan.status == Status::kInternalError);
+  }
+
   void WriteNow(const std::shared_ptr<const dds::PlanMessage>& m, const char* what) {
+    // A transient refusal (Keep::kForget): the cache's hold-off for copies of its request
+    // starts once it is written (or its write failed), whatever happens below
+    // (request_cache.hpp; docs/protocol.md, retries).
+    struct RefusalGuard {
+      RequestCache* cache;
+      const dds::PlanMessage* m;
+      ~RefusalGuard() {
+        if (cache) cache->RefusalWritten(m->client_id, m->request_id, m->plan.plan_id);
+      }
+    } refusal_guard{IsRefusal(*m) ? &cache : nullptr, m.get()};
     const auto now = Clock::now();
     // A reply to a sample whose ids break their limit (docs/protocol.md, Limits): no client
     // can have such an id, so nothing of it is kept: not in the store, and its plan instance
@@ -685,10 +699,11 @@ int Server::Run() {
   }
   spdlog::info("stopped: {} requests, {} replies, {} solves ({} in-process: {} woke a solver thread, "
                "{} missed polls), {} busy, {} left to other servers, {} for unknown targets answered, "
-               "{} solved replies dropped (fencing)", s.intake.requests_total(), s.replies_total.load(),
+               "{} solved replies dropped (fencing), {} copies of refused requests absorbed",
+               s.intake.requests_total(), s.replies_total.load(),
                s.pool->solves(), s.pool->fast_solves(), s.pool->fast_wakeups(), s.pool->poll_misses(),
                s.replier.busy_total(), s.ignored_total.load(), s.unknown_target_total.load(),
-               s.dispatch.dropped_total());
+               s.dispatch.dropped_total(), s.intake.absorbed_total());
   return 0;
 }
 
