@@ -481,6 +481,8 @@ void ExpectPolicyIs(const Json& policy, const dds::PlanMessage& native) {
   EXPECT_EQ(policy["horizon"], p.horizon);
   EXPECT_EQ(policy["cost"].get<double>(), p.cost);
   EXPECT_EQ(policy["server_id"], native.server_id);
+  EXPECT_EQ(policy["search_ms"].get<double>(), p.details.search_ms);
+  EXPECT_EQ(policy["stop_reason"], p.details.stop_reason);
   EXPECT_NEAR(policy["dt"]["sec"].get<double>() + policy["dt"]["nsec"].get<double>() * 1e-9, p.dt, 1e-9);
   ASSERT_EQ(policy["states"].size(), static_cast<std::size_t>(p.nx * (p.horizon + 1)));
   for (int t = 0; t <= p.horizon; ++t) {

@@ -169,6 +169,8 @@ PlanCall FromPlanRequest(const tlqr_msgs_srv_dds__Plan_Request_& sample) {
   }
   if (s.max_iterations != 0) r.max_iterations = static_cast<int>(s.max_iterations);
   if (s.angle_error != nullptr && *s.angle_error) r.angle_error = Text(s.angle_error);
+  if (s.search_ms != 0) r.search_ms = s.search_ms;
+  if (s.integrator != nullptr && *s.integrator) r.integrator = Text(s.integrator);
   for (const std::string* text : {&r.solver, &r.initial_guess}) {
     if (text->size() > kMaxNameLength) return refuse("solver, initial_guess: longer than " + std::to_string(kMaxNameLength) + " characters");
   }
@@ -222,6 +224,8 @@ PolicySample::PolicySample(const dds::PlanMessage& m, const std::string& frame_i
   s_.replan_reason = Str(p.replan_reason);
   s_.trigger_error = p.trigger_error;
   s_.server_id = Str(m.server_id);
+  s_.search_ms = p.details.search_ms;
+  s_.stop_reason = Str(p.details.stop_reason);
 }
 
 PlanReplySample::PlanReplySample(RequestHeader header, const dds::PlanMessage& m, const std::string& frame_id,

@@ -42,3 +42,5 @@ uint32 starts                   # 0: 1
 float64 noise_eps               # > 0 asks for the predicted covariance (the tube)
 uint32 max_iterations           # 0: the solver's default
 string angle_error              # empty: circular; or plain
+float64 search_ms                # 0: the default search budget (docs/request.md, The search)
+string integrator               # empty: euler; or rk4

@@ -35,3 +35,5 @@ float64 solve_time_ms
 string replan_reason
 float64 trigger_error
 string server_id
+float64 search_ms                # wall time of the search, ms
+string stop_reason              # why the search stopped: converged, starts, budget, deadline

@@ -37,7 +37,7 @@ TEST(Ros2Mapping, ZeroAndEmptyFieldsAreLeftOutAndTheIdsComeFromTheHeader) {
   s.request_header_seq = 42;
   char empty[] = "", model[] = "unicycle";
   s.request.client_id = s.request.request_id = s.request.replan_metric = s.request.solver = empty;
-  s.request.initial_guess = s.request.angle_error = empty;
+  s.request.initial_guess = s.request.angle_error = s.request.integrator = empty;
   s.request.model = model;
   s.request.horizon = 7;
   const PlanCall call = FromPlanRequest(s);
@@ -56,6 +56,15 @@ TEST(Ros2Mapping, ZeroAndEmptyFieldsAreLeftOutAndTheIdsComeFromTheHeader) {
   EXPECT_FALSE(r.weights.Q);
   EXPECT_EQ(r.solver, "auto");
   EXPECT_EQ(r.starts, 1);
+  EXPECT_FALSE(r.search_ms);
+  EXPECT_FALSE(r.integrator);
+  char rk4[] = "rk4";
+  s.request.integrator = rk4;
+  s.request.search_ms = 12.5;
+  EXPECT_EQ(FromPlanRequest(s).message.request.integrator, std::optional<std::string>("rk4"));
+  EXPECT_EQ(FromPlanRequest(s).message.request.search_ms, std::optional<double>(12.5));
+  s.request.integrator = empty;
+  s.request.search_ms = 0;
   s.request.dt = {1, 500000000};
   EXPECT_DOUBLE_EQ(*FromPlanRequest(s).message.request.dt, 1.5);
   s.request.dt = {0, 1000000000};
