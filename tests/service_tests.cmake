@@ -37,7 +37,7 @@ add_dependencies(client_test tlqr_client)
 # processes, so labelled like the service suites.
 add_executable(plot_test ${_svc}/client/plot_test.cpp)
 target_include_directories(plot_test PRIVATE ${_svc} ${_svc}/support)
-target_link_libraries(plot_test PRIVATE tlqr_client_lib nlohmann_json::nlohmann_json
+target_link_libraries(plot_test PRIVATE tlqr_client_lib tlqr_process tlqr_scenarios nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main tlqr_warnings)
 gtest_discover_tests(plot_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "integration;dds")
 target_compile_definitions(plot_test PRIVATE

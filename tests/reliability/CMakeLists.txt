@@ -18,6 +18,7 @@ file(MAKE_DIRECTORY ${rel_logs})
 # Hostile input over DDS: one ctest test (one server for the whole suite).
 add_executable(hostile_test hostile_test.cpp)
 target_link_libraries(hostile_test PRIVATE tlqr_harness GTest::gtest tlqr_warnings)
+target_include_directories(hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_test(NAME reliability.hostile_input COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:hostile_test>)
 set_tests_properties(reliability.hostile_input PROPERTIES
   LABELS reliability TIMEOUT 300
@@ -96,7 +97,7 @@ set_tests_properties(reliability.status_mask_lock reliability.status_mask_lock_c
 # Replies to a client whose plan reader the server's writer matches only after the requests
 # came (what lost the first replies of reliability.burst_loss): all of them arrive.
 add_executable(late_plan_reader late_plan_reader.cpp)
-target_link_libraries(late_plan_reader PRIVATE tlqr_harness tlqr_warnings)
+target_link_libraries(late_plan_reader PRIVATE tlqr_harness tlqr_scenarios tlqr_warnings)
 target_include_directories(late_plan_reader PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_test(NAME reliability.late_plan_reader COMMAND ${TLQR_WITH_DOMAINS} $<TARGET_FILE:late_plan_reader>)
 set_tests_properties(reliability.late_plan_reader PROPERTIES LABELS reliability TIMEOUT 120
