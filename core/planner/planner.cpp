@@ -45,7 +45,8 @@ int internal::SolverThreadsFor(int configured) {
 }
 
 // A request with model_definition (docs/models.md "Models defined in the request").
-static StatusMessage ValidateDefinedModel(const Request& request) {
+// `made` (when given) receives the model compiled to check it.
+static StatusMessage ValidateDefinedModel(const Request& request, std::shared_ptr<const Model>* made) {
   if (StatusMessage names = CheckNames(request); !names.ok()) return names;
   if (!request.model.empty())
     return {Status::kInvalidRequest, "model: give either model or model_definition, not both; "
@@ -75,15 +76,17 @@ static StatusMessage ValidateDefinedModel(const Request& request) {
   const std::string bad = NonFiniteAt(*model, *request.model_definition, dt,
                                       request.start.data(), u.data());
   if (!bad.empty()) return {Status::kInvalidRequest, bad};
+  if (made) *made = std::move(model);
   return {};
 }
 
 namespace {
-/// ValidateRequest(); `model` (when given) receives the model made to check the parameters.
+/// ValidateRequest(); `model` (when given) receives the model made to check the parameters,
+/// with the request's integrator, so that the problem is built on it and not made again.
 StatusMessage CheckRequest(const Request& request, std::shared_ptr<const Model>* model) {
   // Lengths first: every later message may quote a name (bounded by Quote() anyway).
   if (StatusMessage names = CheckNames(request); !names.ok()) return names;
-  if (request.model_definition) return ValidateDefinedModel(request);
+  if (request.model_definition) return ValidateDefinedModel(request, model);
   const ModelInfo* info = FindModelInfo(request.model);
   if (!info) {
     return {Status::kInvalidRequest, "model: unknown model " + Quote(request.model) +
@@ -98,7 +101,9 @@ StatusMessage CheckRequest(const Request& request, std::shared_ptr<const Model>*
                                          (known.empty() ? "none" : known)};
   }
   try {
-    std::shared_ptr<const Model> made = MakeModel(request.model, request.model_params);
+    // An unknown integrator is refused by Validate() below; the model made here is then unused.
+    const Integrator kind = request.integrator.value_or("") == "rk4" ? Integrator::kRk4 : Integrator::kEuler;
+    std::shared_ptr<const Model> made = MakeModel(request.model, request.model_params, kind);
     if (model) *model = std::move(made);
   } catch (const std::invalid_argument& e) {
     return {Status::kInvalidRequest, e.what()};
@@ -111,10 +116,11 @@ StatusMessage ValidateRequest(const Request& request) { return CheckRequest(requ
 
 StatusMessage ValidateRequest(const Request& request, std::shared_ptr<const ValidRequest>& valid) {
   valid.reset();
-  StatusMessage checked = CheckRequest(request, nullptr);
+  std::shared_ptr<const Model> model;
+  StatusMessage checked = CheckRequest(request, &model);
   if (!checked.ok()) return checked;
   try {
-    auto problem = std::make_shared<const PlanningProblem>(BuildProblem(request));
+    auto problem = std::make_shared<const PlanningProblem>(BuildProblem(request, std::move(model)));
     valid.reset(new ValidRequest(request, std::move(problem)));
   } catch (const std::exception& e) {
     return {Status::kInternalError, std::string("planner: ") + e.what()};

@@ -88,13 +88,15 @@ bool PlanningProblem::has_state_bounds() const {
   return x_min.array().isFinite().any() || x_max.array().isFinite().any();
 }
 
-PlanningProblem BuildProblem(const Request& r) {
+PlanningProblem BuildProblem(const Request& r, std::shared_ptr<const Model> model) {
   PlanningProblem p;
   const std::string integrator = r.integrator.value_or(kIntegratorNames[0]);
   if (integrator != "euler" && integrator != "rk4")
     throw std::invalid_argument("integrator must be euler or rk4");
   const Integrator kind = integrator == "rk4" ? Integrator::kRk4 : Integrator::kEuler;
-  if (r.model_definition)
+  if (model)
+    p.model = std::move(model);
+  else if (r.model_definition)
     p.model = MakeExpressionModel(*r.model_definition, kind);
   else
     p.model = MakeModel(r.model, r.model_params, kind);

@@ -49,10 +49,12 @@ struct PlanningProblem {
   bool has_state_bounds() const;
 };
 
-/// Resolves a request that passed Validate() into the problem it states.
+/// Resolves a request that passed Validate() into the problem it states. `model`, when given,
+/// is the request's model already made (its name, parameters or definition, and integrator):
+/// it is used as is instead of being made again.
 /// @throws std::invalid_argument when the request is not valid (call Validate() first for a
 ///         message per field).
-PlanningProblem BuildProblem(const Request& request);
+PlanningProblem BuildProblem(const Request& request, std::shared_ptr<const Model> model = nullptr);
 
 /// The state terms e'We of the cost (W = Q or Qf) with circular angles, for the solvers'
 /// inner loops (no allocation, any Eigen storage). d = x - xg throughout.
