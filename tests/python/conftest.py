@@ -11,6 +11,16 @@ import pytest
 SOURCE = pathlib.Path(os.environ.get("TLQR_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
 EXAMPLES = sorted((SOURCE / "examples").glob("*.json"))
 
+# A search_ms so long that the search stops by its convergence rule, never by time: two
+# solves of one request then give the same plan whatever the load (docs/request.md "The
+# search"). Tests that compare two solves of a request use it.
+CONVERGE = {"search_ms": 60000}
+
+
+def converging(request):
+    """The request (a dict) with CONVERGE added."""
+    return {**request, **CONVERGE}
+
 
 def _exe(name):
     path = os.environ.get(name)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 import tlqr
-from conftest import SOURCE
+from conftest import SOURCE, converging
 
-PAPER = json.loads((SOURCE / "examples" / "paper.json").read_text())
+# Stopped by convergence (conftest.CONVERGE): the server's plan and the local one compare.
+PAPER = converging(json.loads((SOURCE / "examples" / "paper.json").read_text()))
 WAIT_MS = 60000  # a loaded machine discovers slowly; nothing waits this long when all is well
 
 

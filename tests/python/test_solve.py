@@ -9,9 +9,16 @@ import numpy as np
 import pytest
 
 import tlqr
-from conftest import EXAMPLES
+from conftest import EXAMPLES, converging
 
 assert EXAMPLES, "examples/ has no request"
+
+
+def converging_file(path, out_dir):
+    """A copy of the request file whose search stops by convergence (conftest.CONVERGE)."""
+    copy = out_dir / path.name
+    copy.write_text(json.dumps(converging(json.loads(path.read_text()))))
+    return copy
 
 
 def cli_solve(client_exe, path, out_dir):
@@ -29,6 +36,7 @@ def close(a, b, what):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
 def test_solve_equals_cli(client_exe, out_dir, path):
+    path = converging_file(path, out_dir)
     cli_text = cli_solve(client_exe, path, out_dir)
     cli = json.loads(cli_text)
     plan = tlqr.solve(json.loads(path.read_text()))  # the request as a dict
@@ -48,10 +56,12 @@ def test_solve_equals_cli(client_exe, out_dir, path):
         assert plan.covariance is None
     assert abs(plan.cost - cli["cost"]) <= 1e-12 * max(1.0, abs(cli["cost"]))
     assert plan.solver == cli["solver"] and plan.iterations == cli["iterations"]
-    # Every field of the plan JSON, the solve time apart.
+    # Every field of the plan JSON, the wall times apart (the solve's and the search's).
     mine = plan.to_dict()
     for d in (mine, cli):
         d.pop("solve_time_ms")
+        d["details"].pop("search_ms")
+        assert d["details"]["stop_reason"] != "budget"
     assert mine.keys() == cli.keys()
     for k in cli:
         if isinstance(cli[k], float):
@@ -63,27 +73,29 @@ def test_solve_equals_cli(client_exe, out_dir, path):
 @pytest.mark.parametrize("path", EXAMPLES[:3], ids=lambda p: p.name)
 def test_json_is_the_cli_writer(client_exe, out_dir, path):
     """The CLI's file read back and written by the binding is the same bytes; so is the
-    binding's own plan but for the solve time."""
+    binding's own plan but for the solve and search times."""
+    path = converging_file(path, out_dir)
     cli_text = cli_solve(client_exe, path, out_dir)
     assert tlqr.Plan.from_json(cli_text).to_json() + "\n" == cli_text
     mine = tlqr.solve(path.read_text()).to_json() + "\n"  # the request as JSON text
-    time = re.compile(r'"solve_time_ms": [^,\n]+')
+    time = re.compile(r'"(solve_time_ms|search_ms)": [^,\n]+')
     assert time.sub("T", mine) == time.sub("T", cli_text)
 
 
 def test_keywords_and_numpy():
     """Keyword fields and numpy arrays make the same request as the JSON."""
     a = tlqr.solve(model="car", start=np.array([-1.5, 0.5, 0.0]), goal=(-0.5, 1.0, 0.0),
-                   horizon=np.int64(20), dt=np.float64(0.7))
-    b = tlqr.solve({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0],
-                    "horizon": 20, "dt": 0.7})
+                   horizon=np.int64(20), dt=np.float64(0.7), search_ms=np.float64(60000))
+    b = tlqr.solve(converging({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0],
+                               "horizon": 20, "dt": 0.7}))
     assert a.ok and b.ok
     assert np.array_equal(a.states, b.states)
     # A full weight matrix as a 2-D array is the JSON's row-major n*n numbers.
     q = np.diag([1.0, 2.0, 3.0])
-    c = tlqr.solve(model="car", start=[0, 0, 0], goal=[1, 0, 0], horizon=10, weights={"Q": q})
+    c = tlqr.solve(model="car", start=[0, 0, 0], goal=[1, 0, 0], horizon=10, weights={"Q": q},
+                   search_ms=60000)
     d = tlqr.solve(model="car", start=[0, 0, 0], goal=[1, 0, 0], horizon=10,
-                   weights={"Q": q.reshape(-1).tolist()})
+                   weights={"Q": q.reshape(-1).tolist()}, search_ms=60000)
     assert c.request["weights"]["Q"] == d.request["weights"]["Q"]
     assert np.array_equal(c.states, d.states)
 

@@ -7,9 +7,11 @@ import threading
 import numpy as np
 
 import tlqr
-from conftest import EXAMPLES
+from conftest import EXAMPLES, converging
 
-REQUESTS = [json.loads(p.read_text()) for p in EXAMPLES if p.stem != "long_horizon"]
+# Stopped by convergence, not by time (conftest.CONVERGE): four threads on a loaded machine
+# would otherwise cut some searches short and get other plans than the serial solves.
+REQUESTS = [converging(json.loads(p.read_text())) for p in EXAMPLES if p.stem != "long_horizon"]
 
 
 def same(a, b):

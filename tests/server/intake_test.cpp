@@ -31,7 +31,9 @@ struct Recorder : ReplySink {
 
 /// An intake with a fake solver queue: jobs are kept, not solved; `accept` false = full.
 struct Rig {
-  RequestCache cache{64, 1 << 20};
+  explicit Rig(std::chrono::milliseconds refusal_holdoff = RequestCache::kDefaultHoldoff)
+      : cache{64, 1 << 20, refusal_holdoff} {}
+  RequestCache cache;
   PlanStore store;
   Replier replier{{"srv", 0.25}, cache};
   std::vector<std::pair<SolveJob, WorkerPool::Done>> jobs;
@@ -156,16 +158,33 @@ TEST(Intake, AnIdReusedWithOtherContentIsRefusedAndTheFirstStillAnswered) {
   EXPECT_EQ(rig.solved->got.size(), 1u);
 }
 
+TEST(Intake, ACopyOfABusyRequestWithinTheHoldoffGetsNoSecondAnswer) {
+  Rig rig;  // the default hold-off, 250 ms: the copy below comes at once
+  rig.accept = false;
+  rig.Submit(Message("r6"));
+  ASSERT_EQ(rig.now->got.size(), 1u);
+  EXPECT_EQ(rig.now->got[0]->plan.status, Status::kBusy);
+  // The server marks a refusal when its write returned (until then every copy is answered
+  // by it); the hold-off runs from there.
+  rig.cache.RefusalWritten("client", "r6", rig.now->got[0]->plan.plan_id);
+  rig.accept = true;
+  rig.Submit(Message("r6"));  // a copy taken within the hold-off: the busy answered it
+  EXPECT_TRUE(rig.jobs.empty());
+  EXPECT_EQ(rig.now->got.size(), 1u);
+  EXPECT_EQ(rig.replier.busy_total(), 1u);
+}
+
 TEST(Intake, AFullQueueAndShutdownAnswerBusyAndARetryIsHandledAnew) {
-  Rig rig;
+  Rig rig(std::chrono::milliseconds(0));  // no hold-off: a retry is a new request at once
   rig.accept = false;
   rig.Submit(Message("r6"));
   ASSERT_EQ(rig.now->got.size(), 1u);
   EXPECT_EQ(rig.now->got[0]->plan.status, Status::kBusy);
   EXPECT_EQ(rig.now->got[0]->plan.message, "server busy: 7 requests already queued; retry later");
   EXPECT_EQ(rig.replier.busy_total(), 1u);
+  rig.cache.RefusalWritten("client", "r6", rig.now->got[0]->plan.plan_id);
   rig.accept = true;
-  rig.Submit(Message("r6"));  // busy is not cached
+  rig.Submit(Message("r6"));  // busy is not cached past the hold-off
   EXPECT_EQ(rig.jobs.size(), 1u);
   rig.draining = true;
   rig.Submit(Message("r7"));

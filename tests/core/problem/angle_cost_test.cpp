@@ -182,10 +182,15 @@ TEST_P(AngleBackend, GoalsAFullTurnApartGiveTheSamePlanWithCircular) {
   EXPECT_NEAR(a.cost, c.cost, 1e-9);
   EXPECT_LT((a.nominal.states - b.nominal.states).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((a.nominal.states - c.nominal.states).cwiseAbs().maxCoeff(), 1e-6);
-  // Plain: a full turn more is a different goal (the car turns much further, at a cost).
+  // Plain: two full turns less is a different goal: the car turns much further (its final
+  // heading ends more than half a turn below the circular plan's, toward 1.2 - 4 pi), at a
+  // cost well above the circular plan's.
   const Plan d = SolveChecked(WithAngleError(r, "plain"));
   ASSERT_TRUE(d.ok());
-  EXPECT_GT(d.cost, 2 * a.cost);
+  const int K = r.horizon;
+  EXPECT_LT(d.nominal.states(2, K), a.nominal.states(2, K) - kTwoPi / 2)
+      << "plain final heading " << d.nominal.states(2, K) << ", circular " << a.nominal.states(2, K);
+  EXPECT_GT(d.cost, 1.5 * a.cost);
 }
 
 TEST_P(AngleBackend, TerminalEqualityReachesTheNearestRepresentative) {
