@@ -59,6 +59,9 @@ struct Options {
   std::vector<int> ramp{50, 100, 200, 300, 400, 500, 600, 800, 1000, 1200, 1500, 2000};
   double rate_hz = 10, control_hz = 10, seconds = 10, warmup_s = 2, eps = 0.05, threshold = 0.01;
   std::string mode = "mpc";
+  // initial_guess of a leg's first (cold) request: "auto" is the default search
+  // (docs/request.md "The search", tens of solves); a named guess is one solve.
+  std::string leg_guess = "auto";
   int servers = 1, threads = 2, domain = -1, resend_ms = 1000, lease_ms = 2000;
   double kill_after_s = 0;
   bool shared_readers = true;
@@ -261,6 +264,7 @@ class Robot {
     request_.goal[1] += 0.002 * (index % 100);
     request_.solver = "riccati";
     request_.starts = 1;
+    request_.initial_guess = o.leg_guess;
     request_.deadline_ms = 1000;
     request_.replan_threshold = o.threshold;
     problem_ = std::make_unique<PlanningProblem>(BuildProblem(request_));
@@ -841,6 +845,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (default: a free one of the test pool)")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", o.dds_config, "Cyclone DDS XML (default: the programs' built-in loopback)");
   app.add_option("--eps", o.eps, "noise level (sigma = eps * max ||u^o||)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--leg-guess", o.leg_guess,
+                 "initial_guess of each leg's cold first request: auto (the default search) or one solve "
+                 "from interpolate, zero, random")
+      ->check(CLI::IsMember({"auto", "interpolate", "zero", "random"}));
   app.add_option("--threshold", o.threshold, "replan threshold of the robots' requests (report mode)");
   app.add_option("--resend-ms", o.resend_ms, "resend an unanswered request (same id) after this long; 0 = never");
   app.add_option("--lease-ms", o.lease_ms, "the servers' liveliness lease");
@@ -877,9 +885,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("fleet_bench: mode %s, %g Hz per robot, control %g Hz, %g s measured per size, %d server(s), "
-              "domain %d, %.0f usable cores, K = 20 car, riccati, eps %g, shared readers %s\n\n",
+              "domain %d, %.0f usable cores, K = 20 car, riccati, eps %g, shared readers %s, legs start "
+              "with initial_guess %s\n\n",
               o.mode.c_str(), o.rate_hz, o.control_hz, o.seconds, o.servers, domain, UsableCores(), o.eps,
-              o.shared_readers ? "on" : "off");
+              o.shared_readers ? "on" : "off", o.leg_guess.c_str());
   std::vector<int> sizes = o.robots > 0 ? std::vector<int>{o.robots} : o.ramp;
   PrintHeader(o);
   Result last;
