@@ -246,6 +246,91 @@ std::vector<InitialGuess> DetourGuesses(const PlanningProblem& p) {
   return guesses;
 }
 
+std::vector<InitialGuess> FlipGuesses(const PlanningProblem& p, const Trajectory& incumbent) {
+  std::vector<InitialGuess> guesses;
+  const Eigen::MatrixXd& x = incumbent.states;
+  if (p.obstacles.empty() || p.K < 2 || x.cols() != p.K + 1) return guesses;
+  struct Near {
+    double clearance;  // (d - r) / r
+    int obstacle, step;
+    double distance;
+  };
+  std::vector<Near> near;
+  for (int j = 0; j < static_cast<int>(p.obstacles.size()); ++j) {
+    const CircleObstacle& o = p.obstacles[j];
+    if (o.radius <= 0) continue;
+    int step = 0;
+    double best = INFINITY;
+    for (int t = 0; t <= p.K; ++t) {
+      const double d = std::hypot(x(0, t) - o.cx, x(1, t) - o.cy);
+      if (d < best) best = d, step = t;
+    }
+    if (best < kFlipReach * o.radius && best > 0) near.push_back({(best - o.radius) / o.radius, j, step, best});
+  }
+  std::stable_sort(near.begin(), near.end(),
+                   [](const Near& a, const Near& b) { return a.clearance < b.clearance; });
+  if (near.size() > static_cast<size_t>(kMaxFlipObstacles)) near.resize(kMaxFlipObstacles);
+  // Arc length along the path's planar positions.
+  std::vector<double> arc(p.K + 1, 0.0);
+  for (int t = 1; t <= p.K; ++t)
+    arc[t] = arc[t - 1] + std::hypot(x(0, t) - x(0, t - 1), x(1, t) - x(1, t - 1));
+  for (const Near& n : near) {
+    const CircleObstacle& o = p.obstacles[n.obstacle];
+    const Eigen::Vector2d c(o.cx, o.cy), at(x(0, n.step), x(1, n.step));
+    const double reach = std::max(n.distance, 1.6 * o.radius);
+    const Eigen::Vector2d q = c - (at - c) / n.distance * reach;
+    const Eigen::Vector2d shift = q - at;
+    const double flat = 1.5 * reach, taper = 2.0 * reach;
+    InitialGuess g;
+    g.traj.states = x;
+    g.traj.states.col(0) = p.x0;
+    for (int t = 1; t <= p.K; ++t) {
+      const double s = std::abs(arc[t] - arc[n.step]);
+      const double w = s <= flat ? 1.0 : s >= flat + taper ? 0.0 : 0.5 * (1 + std::cos(M_PI * (s - flat) / taper));
+      g.traj.states(0, t) += w * shift.x();
+      g.traj.states(1, t) += w * shift.y();
+    }
+    FitControls(p, g);
+    g.label = "flip#" + std::to_string(n.obstacle);
+    guesses.push_back(std::move(g));
+  }
+  return guesses;
+}
+
+InitialGuess MirrorGuess(const PlanningProblem& p, const Eigen::MatrixXd& u0, unsigned mask, bool reversed) {
+  Eigen::MatrixXd u(u0.rows(), u0.cols());
+  for (int t = 0; t < u0.cols(); ++t) {
+    u.col(t) = u0.col(reversed ? u0.cols() - 1 - t : t);
+    for (int j = 0; j < u.rows(); ++j)
+      if (mask >> j & 1u) u(j, t) = p.u_min(j) + p.u_max(j) - u(j, t);
+  }
+  InitialGuess g;
+  g.traj.controls = Clamp(p, std::move(u));
+  g.traj.states = Rollout(p, g.traj.controls);
+  g.label = std::string(reversed ? "reverse" : "mirror") + "#" + std::to_string(mask);
+  return g;
+}
+
+std::vector<InitialGuess> MirrorGuesses(const PlanningProblem& p, const Eigen::MatrixXd& u) {
+  std::vector<InitialGuess> guesses;
+  if (u.cols() != p.K || p.K < 1 || p.nu() > kMaxMirrorControls) return guesses;
+  const unsigned masks = 1u << p.nu();
+  for (unsigned mask = 1; mask < masks; ++mask) guesses.push_back(MirrorGuess(p, u, mask, false));
+  for (unsigned mask = 0; mask < masks; ++mask) guesses.push_back(MirrorGuess(p, u, mask, true));
+  return guesses;
+}
+
+InitialGuess RotateGuess(const PlanningProblem& p, const Eigen::MatrixXd& u0, int shift) {
+  const int K = static_cast<int>(u0.cols());
+  Eigen::MatrixXd u(u0.rows(), K);
+  for (int t = 0; t < K; ++t) u.col(t) = u0.col(((t + shift) % K + K) % K);
+  InitialGuess g;
+  g.traj.controls = Clamp(p, std::move(u));
+  g.traj.states = Rollout(p, g.traj.controls);
+  g.label = "rotate#" + std::to_string(shift);
+  return g;
+}
+
 InitialGuess GuessFromWarmStart(const PlanningProblem& p, const WarmStart& w) {
   InitialGuess g;
   g.label = "warm_start";

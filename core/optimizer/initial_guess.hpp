@@ -86,6 +86,43 @@ inline constexpr int kMaxDetourObstacles = 3;
 /// Model-independent: the planar position is the first two states (docs/models.md).
 std::vector<InitialGuess> DetourGuesses(const PlanningProblem& problem);
 
+/// At most this many obstacles get a side flip of one incumbent (FlipGuesses).
+inline constexpr int kMaxFlipObstacles = 3;
+/// An obstacle is flipped when the incumbent's path comes within this many radii of its
+/// centre (its clearance is below twice the radius).
+inline constexpr double kFlipReach = 3.0;
+
+/// Side-changing moves: for each obstacle the incumbent passes near (closest approach of its
+/// planar position within kFlipReach radii of the centre; the nearest kMaxFlipObstacles by
+/// clearance over radius, ties to the lower obstacle index), one guess that passes it on the
+/// other side. At the closest approach p* (step t*, at distance d from the centre c) the
+/// path moves to q = c - (p* - c)/d * max(d, 1.6 r), the mirror point across the centre; the
+/// steps within 1.5 max(d, 1.6 r) of t* along the path's arc length move by q - p*, the next
+/// 2 max(d, 1.6 r) of arc length by a raised-cosine fraction of it, the rest (and x_0) stay.
+/// The other states are the incumbent's, the controls fitted to the states as for
+/// "interpolate". Empty without obstacles. Model-independent (the planar position is the
+/// first two states).
+std::vector<InitialGuess> FlipGuesses(const PlanningProblem& problem, const Trajectory& incumbent);
+
+/// Reversal moves from the incumbent's controls u, over the whole horizon: for every choice
+/// of a set S of controls (a bit mask, the controls in it mirrored about mid-bounds,
+/// u_j' = u_min_j + u_max_j - u_j) with the time order kept (S not empty) or reversed
+/// (u'_t from u_{K-1-t}; S may be empty), one guess, clamped, states rolled out: 2^(nu+1) - 1
+/// guesses for nu <= kMaxMirrorControls, none beyond. For the car, S = {v} reversed drives the
+/// incumbent's path backwards in time: for a start and goal related by a half turn (a U-turn)
+/// it is the incumbent's twin manoeuvre, forward where it reversed, on the other side of the
+/// corridor; S = {v, phi} turns the heading the same way driving the other way; S = {phi}
+/// turns the other way.
+inline constexpr int kMaxMirrorControls = 2;
+InitialGuess MirrorGuess(const PlanningProblem& problem, const Eigen::MatrixXd& controls, unsigned mask, bool reversed);
+std::vector<InitialGuess> MirrorGuesses(const PlanningProblem& problem, const Eigen::MatrixXd& controls);
+
+/// A cyclic rotation of the incumbent's controls in time: u'_t = u_{(t + shift) mod K},
+/// states rolled out. Where a shift (ShiftGuess) moves the whole manoeuvre one step, a
+/// rotation moves the steps that leave one end of the horizon to the other: for the car, a
+/// reversing step at the start becomes one at the end.
+InitialGuess RotateGuess(const PlanningProblem& problem, const Eigen::MatrixXd& controls, int shift);
+
 /// One guess of a named strategy; `seed` matters only for "random".
 InitialGuess MakeGuess(const PlanningProblem& problem, std::string_view strategy,
                        unsigned seed = 0);

@@ -276,6 +276,9 @@ struct Planner::Impl {
     int randoms = 0;     // search: new random starts per round
     int kicks = 0;       // search: kicks of the incumbent per round
     unsigned next_kick = 0;
+    bool flips = false;  // search: side flips (FlipGuesses) of each new incumbent
+    bool mirrors = false;  // search: reversal moves (MirrorGuesses) of each new incumbent
+    int rotations = 0;     // search: rotations by +-1..rotations (RotateGuess) of each new incumbent
     int patience = 0;    // search: rounds in a row without a better plan that end it
     unsigned next_seed = 1;  // search: the seed of the next random start
   };
@@ -301,6 +304,7 @@ struct Planner::Impl {
     int quiet = 0;  // rounds in a row without a better plan
     for (int round = 0, done = 0;; ++round) {
       int moves = 0, kicks = 0, randoms = 0;
+      std::vector<InitialGuess> flips;
       if (rule.search) {
         if (quiet >= rule.patience) return "converged";
         const int room = kMaxSearchSolves - static_cast<int>(out.size());
@@ -308,7 +312,16 @@ struct Planner::Impl {
         moves = best < 0 || problem.K < 2 ? 0 : std::min(kMoveBatch, room);
         kicks = best < 0 ? 0 : std::min(rule.kicks, room - moves);
         randoms = std::min(best < 0 ? kMoveBatch + rule.kicks + rule.randoms : rule.randoms, room - moves - kicks);
-        if (moves + kicks + randoms == 0) return "converged";
+        if (fresh && best >= 0) {
+          if (rule.flips) flips = FlipGuesses(problem, out[best].result->traj);
+          if (problem.K >= 2)
+            for (int r = 1; r <= rule.rotations; ++r)
+              for (int sign : {1, -1}) flips.push_back(RotateGuess(problem, out[best].result->traj.controls, sign * r));
+          if (rule.mirrors)
+            for (InitialGuess& g : MirrorGuesses(problem, out[best].result->traj.controls)) flips.push_back(std::move(g));
+          flips.resize(std::min<size_t>(flips.size(), std::max(0, room - moves - kicks - randoms)));
+        }
+        if (moves + kicks + randoms + static_cast<int>(flips.size()) == 0) return "converged";
       } else {
         if (done >= rule.moves) return "starts";
         moves = std::min(kMoveBatch, rule.moves - done);
@@ -320,8 +333,9 @@ struct Planner::Impl {
       for (int k = 0; k < kicks; ++k)
         guesses.push_back(KickGuess(problem, out[best].result->traj.controls, rule.next_kick++));
       for (int k = 0; k < randoms; ++k) guesses.push_back(MakeGuess(problem, "random", rule.next_seed++));
+      for (InitialGuess& g : flips) guesses.push_back(std::move(g));
       const int first = static_cast<int>(out.size());
-      const int n = moves + kicks + randoms;
+      const int n = static_cast<int>(guesses.size());
       out.resize(first + n);
       SolveBatch(primary, problem, guesses, options, clocks, first, out.data() + first);
       const int before_index = best;
@@ -437,6 +451,9 @@ Plan Planner::Impl::SolveValid(const Request& request, const PlanningProblem& pr
     rule.randoms = config.search_randoms;
     rule.kicks = config.search_kicks;
     rule.patience = config.search_patience;
+    rule.flips = config.search_flips;
+    rule.mirrors = config.search_mirrors;
+    rule.rotations = config.search_rotations;
     const int first = std::max(1, config.search_first);
     unsigned seed = 1;
     if (request.initial_guess == "auto") {
@@ -446,7 +463,8 @@ Plan Planner::Impl::SolveValid(const Request& request, const PlanningProblem& pr
       guesses.push_back(MakeGuess(problem, request.initial_guess, 0));
     }
     while (static_cast<int>(guesses.size()) < first) guesses.push_back(MakeGuess(problem, "random", seed++));
-    for (InitialGuess& g : DetourGuesses(problem)) guesses.push_back(std::move(g));
+    if (config.search_detours)
+      for (InitialGuess& g : DetourGuesses(problem)) guesses.push_back(std::move(g));
     rule.next_seed = seed;
   } else {
     const StartSchedule schedule =

@@ -109,6 +109,14 @@ struct PlannerConfig {
   int search_kicks = 4;
   int search_randoms = 0;
   int search_patience = 4;
+  /// The detour guesses (DetourGuesses) in the first batch of an obstacle problem.
+  bool search_detours = true;
+  /// Side flips (FlipGuesses) of each new incumbent, in the round after it was found.
+  bool search_flips = true;
+  /// Reversal moves (MirrorGuesses) of each new incumbent, in the round after it was found.
+  bool search_mirrors = false;
+  /// Cyclic rotations (RotateGuess) by +-1 .. +-search_rotations steps of each new incumbent.
+  int search_rotations = 0;
 };
 
 inline constexpr int kMaxSolverThreads = 16;

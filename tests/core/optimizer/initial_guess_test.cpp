@@ -139,6 +139,88 @@ TEST(InitialGuess, DetourGuessesPassEachObstacleInTheWayOnEachSide) {
   EXPECT_EQ(DetourGuesses(BuildProblem(r)).size(), 8u) << "at most kMaxDetourObstacles = 3 obstacles";
 }
 
+// The side on which a path passes an obstacle, computed here from the geometry alone: the
+// sign of the cross product of the path's direction at its closest approach with the vector
+// from the path to the centre (+1: the centre on the left, the path passes on its right).
+struct Passing {
+  int side = 0;
+  double distance = INFINITY;
+  int step = 0;
+};
+Passing PassingSide(const Eigen::MatrixXd& x, const Eigen::Vector2d& c) {
+  Passing pass;
+  for (int t = 0; t < x.cols(); ++t) {
+    const double d = (Eigen::Vector2d(x(0, t), x(1, t)) - c).norm();
+    if (d < pass.distance) pass.distance = d, pass.step = t;
+  }
+  const int a = std::max(0, pass.step - 1), b = std::min<int>(x.cols() - 1, pass.step + 1);
+  const Eigen::Vector2d dir(x(0, b) - x(0, a), x(1, b) - x(1, a));
+  const Eigen::Vector2d to(c.x() - x(0, pass.step), c.y() - x(1, pass.step));
+  const double cross = dir.x() * to.y() - dir.y() * to.x();
+  pass.side = cross > 0 ? 1 : cross < 0 ? -1 : 0;
+  return pass;
+}
+
+// Side flips: one guess per obstacle the incumbent passes near, passing it on the other side
+// (checked on the geometry, PassingSide), outside the circle, from the same start, the rest
+// of the path where it was; none when no obstacle is near.
+TEST(InitialGuess, FlipGuessesPassTheObstacleOnTheOtherSide) {
+  Request r = testing::PaperRequest();
+  r.obstacles = {{{-1.0, 0.75}, 0.1}};
+  const PlanningProblem p = BuildProblem(r);
+  const Eigen::Vector2d c(-1.0, 0.75);
+  for (const InitialGuess& incumbent : DetourGuesses(p)) {
+    const Passing before = PassingSide(incumbent.traj.states, c);
+    ASSERT_NE(before.side, 0);
+    const std::vector<InitialGuess> flips = FlipGuesses(p, incumbent.traj);
+    ASSERT_EQ(flips.size(), 1u) << incumbent.label;
+    const InitialGuess& g = flips[0];
+    ASSERT_EQ(g.traj.states.cols(), p.K + 1);
+    ASSERT_EQ(g.traj.controls.cols(), p.K);
+    const Passing after = PassingSide(g.traj.states, c);
+    EXPECT_EQ(after.side, -before.side) << incumbent.label;
+    EXPECT_GT(after.distance, 0.1) << "outside the circle";
+    EXPECT_EQ((g.traj.states.col(0) - p.x0).norm(), 0.0);
+    EXPECT_EQ(g.traj.states.row(2), incumbent.traj.states.row(2)) << "only the position moves";
+    for (int t = 0; t < p.K; ++t) {
+      EXPECT_TRUE((g.traj.controls.col(t).array() >= p.u_min.array()).all());
+      EXPECT_TRUE((g.traj.controls.col(t).array() <= p.u_max.array()).all());
+    }
+  }
+  // No obstacle near the path: no flip.
+  r.obstacles = {{{-1.0, 2.0}, 0.1}};
+  const PlanningProblem far = BuildProblem(r);
+  EXPECT_TRUE(FlipGuesses(far, MakeGuess(far, "interpolate").traj).empty());
+  r.obstacles.clear();
+  const PlanningProblem none = BuildProblem(r);
+  EXPECT_TRUE(FlipGuesses(none, MakeGuess(none, "interpolate").traj).empty());
+  // Three obstacles on the line (a slalom): one flip each, each passing its obstacle on the
+  // other side; the nearest first.
+  Request sl = testing::PaperRequest();
+  sl.start = {0, 0, 0};
+  sl.goal = {2.4, 0, 0};
+  sl.horizon = 30;
+  sl.dt = 0.5;
+  sl.obstacles = {{{0.6, 0.1}, 0.15}, {{1.2, -0.04}, 0.15}, {{1.8, 0.2}, 0.15}, {{1.2, 1.0}, 0.15}};
+  const PlanningProblem slalom = BuildProblem(sl);
+  const InitialGuess line = MakeGuess(slalom, "interpolate");
+  const std::vector<InitialGuess> flips = FlipGuesses(slalom, line.traj);
+  ASSERT_EQ(flips.size(), 3u) << "the fourth obstacle is 1 m off the path";
+  const int order[3] = {1, 0, 2};  // the line's steps pass at 0.04, 0.108 and 0.204 m
+  for (int i = 0; i < 3; ++i) {
+    const CircleObstacle& o = slalom.obstacles[order[i]];
+    EXPECT_EQ(flips[i].label, "flip#" + std::to_string(order[i]));
+    const Eigen::Vector2d c(o.cx, o.cy);
+    EXPECT_EQ(PassingSide(flips[i].traj.states, c).side, -PassingSide(line.traj.states, c).side) << i;
+    EXPECT_GT(PassingSide(flips[i].traj.states, c).distance, o.radius) << i;
+  }
+  // The flip of the obstacle at x = 1.2 moves the steps within 3.5 x 0.24 m of it along the
+  // path (0.08 m a step), not those before x = 0.36 or after x = 2.04.
+  for (int t : {1, 4, 26, 30})
+    EXPECT_EQ((flips[0].traj.states.col(t) - line.traj.states.col(t)).norm(), 0.0) << t;
+  for (int t : {5, 15, 25}) EXPECT_GT((flips[0].traj.states.col(t) - line.traj.states.col(t)).norm(), 0.0) << t;
+}
+
 TEST(InitialGuess, KicksAreDeterministicBoundedAndNearTheIncumbent) {
   const PlanningProblem p = BuildProblem(testing::PaperRequest());
   const Eigen::MatrixXd u = MakeGuess(p, "interpolate").traj.controls;
