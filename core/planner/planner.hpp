@@ -112,11 +112,11 @@ struct PlannerConfig {
   /// The detour guesses (DetourGuesses) in the first batch of an obstacle problem.
   bool search_detours = true;
   /// Side flips (FlipGuesses) of each new incumbent, in the round after it was found.
-  bool search_flips = true;
+  bool search_flips = false;
   /// Reversal moves (MirrorGuesses) of each new incumbent, in the round after it was found.
-  bool search_mirrors = false;
+  bool search_mirrors = true;
   /// Cyclic rotations (RotateGuess) by +-1 .. +-search_rotations steps of each new incumbent.
-  int search_rotations = 0;
+  int search_rotations = 1;
 };
 
 inline constexpr int kMaxSolverThreads = 16;

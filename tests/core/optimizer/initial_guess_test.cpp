@@ -221,6 +221,50 @@ TEST(InitialGuess, FlipGuessesPassTheObstacleOnTheOtherSide) {
   for (int t : {5, 15, 25}) EXPECT_GT((flips[0].traj.states.col(t) - line.traj.states.col(t)).norm(), 0.0) << t;
 }
 
+// Mirror moves on the car (Euler step, closed forms): (v, phi) -> (-v, -phi) keeps every
+// heading increment (v tan phi) and drives each step the other way along the same heading,
+// so the headings are the incumbent's and the positions its path reflected through the
+// start. Time-reversed with v mirrored: u'_t = (-v_{K-1-t}, phi_{K-1-t}).
+TEST(InitialGuess, MirrorGuessesReverseTheManoeuvre) {
+  const PlanningProblem p = BuildProblem(testing::PaperRequest());
+  const InitialGuess incumbent = MakeGuess(p, "random", 7);
+  const Eigen::MatrixXd& u = incumbent.traj.controls;
+  const std::vector<InitialGuess> mirrors = MirrorGuesses(p, u);
+  ASSERT_EQ(mirrors.size(), 7u) << "nu = 2: 3 masks in time order, 4 reversed";
+  const InitialGuess both = MirrorGuess(p, u, 3u, false);
+  EXPECT_EQ(both.traj.controls, mirrors[2].traj.controls);
+  const Eigen::MatrixXd& x = incumbent.traj.states;
+  for (int t = 0; t <= p.K; ++t) {
+    EXPECT_NEAR(both.traj.states(2, t), x(2, t), 1e-12) << t;
+    EXPECT_NEAR(both.traj.states(0, t), 2 * p.x0(0) - x(0, t), 1e-12) << t;
+    EXPECT_NEAR(both.traj.states(1, t), 2 * p.x0(1) - x(1, t), 1e-12) << t;
+  }
+  const InitialGuess back = MirrorGuess(p, u, 1u, true);
+  EXPECT_EQ(back.traj.controls, mirrors[4].traj.controls);
+  for (int t = 0; t < p.K; ++t) {
+    EXPECT_EQ(back.traj.controls(0, t), -u(0, p.K - 1 - t)) << t;
+    EXPECT_EQ(back.traj.controls(1, t), u(1, p.K - 1 - t)) << t;
+  }
+  EXPECT_EQ(MirrorGuess(p, u, 0u, true).traj.controls, u.rowwise().reverse());
+  for (const InitialGuess& g : mirrors) {
+    EXPECT_LT((Rollout(p, g.traj.controls) - g.traj.states).cwiseAbs().maxCoeff(), 1e-12) << g.label;
+    EXPECT_GT((g.traj.controls - u).norm(), 0.1) << g.label;
+  }
+}
+
+// Rotations: u'_t = u_{(t + shift) mod K}; a rotation by K is none, by 1 then -1 neither.
+TEST(InitialGuess, RotateGuessesMoveStepsFromOneEndToTheOther) {
+  const PlanningProblem p = BuildProblem(testing::PaperRequest());
+  const Eigen::MatrixXd u = MakeGuess(p, "random", 3).traj.controls;
+  const InitialGuess one = RotateGuess(p, u, 1), minus = RotateGuess(p, u, -1);
+  for (int t = 0; t + 1 < p.K; ++t) EXPECT_EQ(one.traj.controls.col(t), u.col(t + 1)) << t;
+  EXPECT_EQ(one.traj.controls.col(p.K - 1), u.col(0));
+  EXPECT_EQ(minus.traj.controls.col(0), u.col(p.K - 1));
+  EXPECT_EQ(RotateGuess(p, one.traj.controls, -1).traj.controls, u);
+  EXPECT_EQ(RotateGuess(p, u, p.K).traj.controls, u);
+  EXPECT_LT((Rollout(p, one.traj.controls) - one.traj.states).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(InitialGuess, KicksAreDeterministicBoundedAndNearTheIncumbent) {
   const PlanningProblem p = BuildProblem(testing::PaperRequest());
   const Eigen::MatrixXd u = MakeGuess(p, "interpolate").traj.controls;

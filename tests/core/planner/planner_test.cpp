@@ -340,10 +340,12 @@ TEST(PlannerSearch, TheDefaultSearchReachesTheReferenceOptimumOfThePaperScenario
   EXPECT_EQ(plan.details.stop_reason, "converged");
   EXPECT_EQ(plan.details.solver, "riccati");
   EXPECT_GT(plan.details.search_ms, 0.0);
-  // 12 first guesses, then rounds of 8; it converges 4 quiet rounds after the last gain.
-  EXPECT_GE(plan.details.starts_tried, 12 + 4 * 8);
-  EXPECT_EQ((plan.details.starts_tried - 12) % 8, 0);
-  EXPECT_LT(plan.details.start_index, plan.details.starts_tried - 4 * 8 + 8);
+  // 12 first guesses, then rounds of 8, with 2 rotations and 7 mirrors more after each gain
+  // (the car has 2 controls); it converges 4 quiet rounds after the last gain (the plan may
+  // still come from a quiet round: a gain below 1e-9 relative does not count).
+  const int fresh_round = 8 + 2 + 7;
+  EXPECT_GE(plan.details.starts_tried, 12 + fresh_round + 3 * 8);
+  EXPECT_LT(plan.details.start_index, plan.details.starts_tried);
   EXPECT_EQ(planner.solves(), plan.details.starts_tried);
 }
 
@@ -368,6 +370,57 @@ TEST(PlannerSearch, PlanDoesNotDependOnTheNumberOfSolverThreads) {
       EXPECT_EQ((p.nominal.states - plans[0].nominal.states).cwiseAbs().maxCoeff(), 0.0);
     }
   }
+}
+
+// Two scenarios of bench/start_search where one move of the search is the way to the
+// reference optimum (docs/benchmarks.md "Start search": 1,000 random starts, seeds 1000..1999,
+// plus "interpolate" and "zero"). Without the mirror moves the U-turn search converges at
+// 2.9597013, 4.0e-4 above, reversing for most of the way; the reference plans drive forward
+// throughout. Without rotations the K = 40 search converges at 2.0242419, 1.9e-3 above.
+Request UTurn() {
+  Request r = testing::PaperRequest();
+  r.start = {0, 0, 0};
+  r.goal = {0, 0.3, M_PI};
+  r.horizon = 30;
+  r.dt = 0.5;
+  r.bounds.x_min = Numbers{-0.5, -0.2, -INFINITY};
+  r.bounds.x_max = Numbers{1.0, 0.5, INFINITY};
+  return r;
+}
+constexpr double kUTurnReferenceCost = 2.9585096, kK40ReferenceCost = 2.0204576;
+
+TEST(PlannerSearch, MirrorMovesFindTheForwardUTurn) {
+  PlannerConfig with = Untimed(2), without = Untimed(2);
+  without.search_mirrors = false;
+  Planner planner(with), other(without);
+  const Plan plan = SolveAndCheck(planner, UTurn());
+  const Plan stuck = SolveAndCheck(other, UTurn());
+  ASSERT_TRUE(plan.ok() && stuck.ok()) << plan.message << stuck.message;
+  EXPECT_EQ(plan.details.stop_reason, "converged");
+  EXPECT_LE(plan.cost, kUTurnReferenceCost * (1 + 1e-6));
+  EXPECT_GT(stuck.cost, kUTurnReferenceCost * (1 + 1e-4));
+  auto reversing = [](const Plan& p) {
+    int n = 0;
+    for (int t = 0; t < p.nominal.controls.cols(); ++t) n += p.nominal.controls(0, t) < -0.01;
+    return n;
+  };
+  EXPECT_EQ(reversing(plan), 0) << "forward throughout";
+  EXPECT_GT(reversing(stuck), 20) << "reversing for most of its 30 steps";
+}
+
+TEST(PlannerSearch, RotationsFindTheK40Optimum) {
+  Request r = testing::PaperRequest();
+  r.horizon = 40;
+  r.dt = 0.35;
+  PlannerConfig with = Untimed(2), without = Untimed(2);
+  without.search_rotations = 0;
+  Planner planner(with), other(without);
+  const Plan plan = SolveAndCheck(planner, r);
+  const Plan stuck = SolveAndCheck(other, r);
+  ASSERT_TRUE(plan.ok() && stuck.ok()) << plan.message << stuck.message;
+  EXPECT_EQ(plan.details.stop_reason, "converged");
+  EXPECT_NEAR(plan.cost / kK40ReferenceCost - 1, 0.0, 1e-6) << plan.cost;
+  EXPECT_GT(stuck.cost, kK40ReferenceCost * (1 + 1e-3));
 }
 
 // `starts: N` is exactly N solves (max(N, 4) with "auto"), however long the search would go.
