@@ -111,11 +111,14 @@ struct PlannerConfig {
   int search_patience = 4;
   /// The detour guesses (DetourGuesses) in the first batch of an obstacle problem.
   bool search_detours = true;
-  /// Side flips (FlipGuesses) of each new incumbent, in the round after it was found.
+  /// Side flips (FlipGuesses) of each new incumbent, in the round after it was found. Off:
+  /// they changed no result of that table (docs/benchmarks.md), only added solves.
   bool search_flips = false;
-  /// Reversal moves (MirrorGuesses) of each new incumbent, in the round after it was found.
+  /// Reversal moves (MirrorGuesses) of each new incumbent, in the round after it was found
+  /// (the U-turn of docs/benchmarks.md "Start search" needs them).
   bool search_mirrors = true;
-  /// Cyclic rotations (RotateGuess) by +-1 .. +-search_rotations steps of each new incumbent.
+  /// Cyclic rotations (RotateGuess) by +-1 .. +-search_rotations steps of each new incumbent
+  /// (the car at K = 40 of the same table needs them).
   int search_rotations = 1;
 };
 
