@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
       row += " " + gap(plan) + stats;
     }
     std::printf("%-28s | %11.7f %5d | %11.7f |%s\n", name.c_str(), ref, hits, best, row.c_str());
-    if (show) {
+    if (show && d.ok()) {
       for (const tlqr::SolveResult& r : solved) {
         if (r.cost > ref * (1 + 1e-4)) continue;
         char what[64];

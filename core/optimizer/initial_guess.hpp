@@ -20,6 +20,10 @@
 /// control feature from one step to the next); a time shift does exactly that and the
 /// re-solve lands in the neighbouring optimum. Nothing in it depends on the model: it acts on
 /// the control sequence and the dynamics roll the states out.
+///
+/// The anytime search (docs/request.md "The search") adds kicks (KickGuess) and, for each new
+/// incumbent, whole-horizon moves: cyclic rotations (RotateGuess), mirrors in time order and
+/// reversed (MirrorGuesses), and optionally side flips around obstacles (FlipGuesses).
 
 #include <string_view>
 #include <vector>

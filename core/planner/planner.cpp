@@ -284,10 +284,11 @@ struct Planner::Impl {
   };
 
   // The rounds (initial_guess.hpp): kMoveBatch time-shifted copies of the incumbent (the
-  // best plan so far, ties to the lowest index) and, in the search, `randoms` new random
-  // starts, solved on the primary backend and appended to `out`. Deterministic: a round
-  // depends only on the outcomes of the rounds before it, never on which thread solved what
-  // or how fast. Returns the stop reason (docs/plan.md).
+  // best plan so far, ties to the lowest index) and, in the search, its kicks, `randoms` new
+  // random starts and, when the incumbent is new, its whole-horizon moves (rotations,
+  // mirrors, side flips, as configured), solved on the primary backend and appended to
+  // `out`. Deterministic: a round depends only on the outcomes of the rounds before it, never
+  // on which thread solved what or how fast. Returns the stop reason (docs/plan.md).
   const char* SolveRounds(const std::string& solver, const PlanningProblem& problem,
                           RoundRule rule, const SolveOptions& options, const Clocks& clocks,
                           std::vector<Outcome>& out) {
@@ -304,7 +305,7 @@ struct Planner::Impl {
     int quiet = 0;  // rounds in a row without a better plan
     for (int round = 0, done = 0;; ++round) {
       int moves = 0, kicks = 0, randoms = 0;
-      std::vector<InitialGuess> flips;
+      std::vector<InitialGuess> whole;  // the whole-horizon moves of a new incumbent
       if (rule.search) {
         if (quiet >= rule.patience) return "converged";
         const int room = kMaxSearchSolves - static_cast<int>(out.size());
@@ -313,15 +314,15 @@ struct Planner::Impl {
         kicks = best < 0 ? 0 : std::min(rule.kicks, room - moves);
         randoms = std::min(best < 0 ? kMoveBatch + rule.kicks + rule.randoms : rule.randoms, room - moves - kicks);
         if (fresh && best >= 0) {
-          if (rule.flips) flips = FlipGuesses(problem, out[best].result->traj);
+          if (rule.flips) whole = FlipGuesses(problem, out[best].result->traj);
           if (problem.K >= 2)
             for (int r = 1; r <= rule.rotations; ++r)
-              for (int sign : {1, -1}) flips.push_back(RotateGuess(problem, out[best].result->traj.controls, sign * r));
+              for (int sign : {1, -1}) whole.push_back(RotateGuess(problem, out[best].result->traj.controls, sign * r));
           if (rule.mirrors)
-            for (InitialGuess& g : MirrorGuesses(problem, out[best].result->traj.controls)) flips.push_back(std::move(g));
-          flips.resize(std::min<size_t>(flips.size(), std::max(0, room - moves - kicks - randoms)));
+            for (InitialGuess& g : MirrorGuesses(problem, out[best].result->traj.controls)) whole.push_back(std::move(g));
+          whole.resize(std::min<size_t>(whole.size(), std::max(0, room - moves - kicks - randoms)));
         }
-        if (moves + kicks + randoms + static_cast<int>(flips.size()) == 0) return "converged";
+        if (moves + kicks + randoms + static_cast<int>(whole.size()) == 0) return "converged";
       } else {
         if (done >= rule.moves) return "starts";
         moves = std::min(kMoveBatch, rule.moves - done);
@@ -333,7 +334,7 @@ struct Planner::Impl {
       for (int k = 0; k < kicks; ++k)
         guesses.push_back(KickGuess(problem, out[best].result->traj.controls, rule.next_kick++));
       for (int k = 0; k < randoms; ++k) guesses.push_back(MakeGuess(problem, "random", rule.next_seed++));
-      for (InitialGuess& g : flips) guesses.push_back(std::move(g));
+      for (InitialGuess& g : whole) guesses.push_back(std::move(g));
       const int first = static_cast<int>(out.size());
       const int n = static_cast<int>(guesses.size());
       out.resize(first + n);
