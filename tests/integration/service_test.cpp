@@ -17,7 +17,10 @@ using namespace std::chrono_literals;
 using client::Clock;
 
 const char* kPaperJson =
-    R"({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0], "horizon": 20, "dt": 0.7})";
+    R"({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0], "horizon": 20, "dt": 0.7,)"
+    // The search stops by convergence, not by time: the server's plan and the offline one
+    // compare whatever the load (docs/request.md "The search").
+    R"( "search_ms": 60000})";
 
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);

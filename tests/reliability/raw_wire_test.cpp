@@ -90,6 +90,9 @@ struct Req {
   std::optional<double> threshold;
   std::optional<std::string> metric;
   std::optional<double> deadline = 5000.0;
+  // Long enough that the search stops by its convergence rule, not by time: the reference
+  // plan before and after the attack compare whatever the load (docs/request.md "The search").
+  std::optional<double> search_ms = 60000.0;
   std::string solver = "auto";
   std::string guess = "auto";
   int32_t starts = 1;
@@ -138,6 +141,7 @@ class Sample {
     s_.has_replan_metric = r.metric.has_value();
     s_.replan_metric = r.metric ? Str(*r.metric) : Str(kEmpty);
     Opt(s_.has_deadline_ms, s_.deadline_ms, r.deadline);
+    Opt(s_.has_search_ms, s_.search_ms, r.search_ms);
     s_.solver = Str(r.solver);
     s_.initial_guess = Str(r.guess);
     s_.starts = r.starts;
@@ -578,6 +582,11 @@ std::vector<Case> LimitCases() {
   valid("deadline_one_hour", [](Req& r) { r.deadline = 3.6e6; });
   invalid("deadline_above", [](Req& r) { r.deadline = 3.6e6 + 1; }, "deadline_ms");
   invalid("deadline_zero", [](Req& r) { r.deadline = 0.0; }, "deadline_ms");
+  valid("search_one_minute", [](Req& r) { r.search_ms = 60000.0; });
+  valid("search_tiny", [](Req& r) { r.search_ms = 1e-6; });
+  invalid("search_above", [](Req& r) { r.search_ms = 60000.001; }, "search_ms");
+  invalid("search_zero", [](Req& r) { r.search_ms = 0.0; }, "search_ms");
+  invalid("search_negative", [](Req& r) { r.search_ms = -1.0; }, "search_ms");
   valid("noise_0", [](Req& r) { r.noise = 0.0; });
   valid("noise_10", [](Req& r) { r.noise = 10.0; });
   invalid("noise_negative", [](Req& r) { r.noise = -1e-9; }, "noise_eps");
@@ -655,6 +664,7 @@ std::vector<Slot> NumberSlots() {
   s.push_back({"obstacle_margin", [](Req& r, double v) { r.margin = v; }});
   s.push_back({"replan_threshold", [](Req& r, double v) { r.threshold = v; }});
   s.push_back({"deadline_ms", [](Req& r, double v) { r.deadline = v; }});
+  s.push_back({"search_ms", [](Req& r, double v) { r.search_ms = v; }});
   s.push_back({"noise_eps", [](Req& r, double v) { r.noise = v; }});
   s.push_back({"model_params.wheelbase", [](Req& r, double v) { r.params = {{"wheelbase", v}}; }});
   return s;
