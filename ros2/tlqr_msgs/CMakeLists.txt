@@ -11,6 +11,7 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Obstacle.msg"
+  "msg/ModelDefinition.msg"
   "msg/PlanRequest.msg"
   "msg/Policy.msg"
   "msg/TrackingReport.msg"

@@ -638,6 +638,93 @@ TEST_F(Ros2Wire, ABadRequestGetsInvalidRequestWithAMessageExactlyOnce) {
   EXPECT_EQ(by_seq["3"]["status"], "ok") << by_seq["3"]["message"];
 }
 
+/// The paper scenario (docs/problem.md) as a ROS 2 request: riccati from zero controls, one
+/// start (the same iterations whatever the machine's speed), with the tube.
+Json PaperCarRequest(const std::string& client) {
+  return {{"request",
+           {{"client_id", client},
+            {"model", "car"},
+            {"start", {-1.5, 0.5, 0.0}},
+            {"goal", {-0.5, 1.0, 0.0}},
+            {"horizon", 20},
+            {"dt", {{"sec", 0}, {"nanosec", 700000000}}},
+            {"solver", "riccati"},
+            {"initial_guess", "zero"},
+            {"starts", 1},
+            {"noise_eps", 0.01}}}};
+}
+
+/// The same with the car written out (docs/models.md "Models defined in the request").
+Json DefinedCarRequest(const std::string& client) {
+  Json r = PaperCarRequest(client);
+  r["request"]["model"] = "";
+  r["request"]["model_definition"] = {
+      {"states", {"px", "py", "theta"}},
+      {"controls", {"v", "phi"}},
+      {"parameter_names", {"L"}},
+      {"parameter_values", {0.5}},
+      {"dynamics", {"v*cos(theta)", "v*sin(theta)", "v*tan(phi)/L"}},
+      {"time", "continuous"},
+      {"dt", {{"sec", 0}, {"nanosec", 700000000}}},
+      {"u_min", {-0.6, -1.5}},
+      {"u_max", {0.6, 1.5}},
+      {"angles", {"theta"}}};
+  return r;
+}
+
+TEST_F(Ros2Wire, AClientDefiningThePaperCarGetsThePlanOfTheNamedCar) {
+  RawReader replies(pp(), &tlqr_msgs_srv_dds__Plan_Response__desc, "rr/tlqr/planReply");
+  RawWriter requests(pp(), &tlqr_msgs_srv_dds__Plan_Request__desc, "rq/tlqr/planRequest");
+  ASSERT_TRUE(requests.WaitForReader());
+  Json mismatch = DefinedCarRequest("defined-bad1");
+  mismatch["request"]["model_definition"]["parameter_values"] = {0.5, 1.0};
+  Json unknown = DefinedCarRequest("defined-bad2");
+  unknown["request"]["model_definition"]["dynamics"][2] = "v*tan(phi)/wheelbase";
+  Json both = DefinedCarRequest("defined-bad3");
+  both["request"]["model"] = "car";
+  requests.Write(Encode("tlqr_msgs/srv/Plan_Request", PaperCarRequest("named-car"), "named", {{kGuid, 21}}));
+  requests.Write(Encode("tlqr_msgs/srv/Plan_Request", DefinedCarRequest("defined-car"), "defined", {{kGuid, 22}}));
+  requests.Write(Encode("tlqr_msgs/srv/Plan_Request", mismatch, "mismatch", {{kGuid, 23}}));
+  requests.Write(Encode("tlqr_msgs/srv/Plan_Request", unknown, "unknown", {{kGuid, 24}}));
+  requests.Write(Encode("tlqr_msgs/srv/Plan_Request", both, "both", {{kGuid, 25}}));
+  std::map<std::string, Json> by_seq;
+  replies.WaitUntil([&](const std::string& b) {
+    const Json r = Decode("tlqr_msgs/srv/Plan_Response", b, "reply-" + std::to_string(by_seq.size()), true);
+    by_seq[r["request_header"]["seq"]] = r["message"]["policy"];
+    return by_seq.size() == 5;
+  });
+  ASSERT_EQ(by_seq.size(), 5u);
+  const Json& named = by_seq["21"];
+  const Json& defined = by_seq["22"];
+  ASSERT_EQ(named["status"], "ok") << named["message"];
+  ASSERT_EQ(defined["status"], "ok") << defined["message"];
+  EXPECT_EQ(named["model"], "car");
+  EXPECT_EQ(defined["model"], "model_definition");
+  EXPECT_NEAR(defined["dt"]["sec"].get<double>() + defined["dt"]["nsec"].get<double>() * 1e-9, 0.7, 1e-9);
+  // The defined car's policy is the plan the server published natively, field by field.
+  const auto native = NativePlan("defined-car", "22");
+  ASSERT_TRUE(native.has_value());
+  ExpectPolicyIs(defined, *native);
+  EXPECT_EQ(named["iterations"], defined["iterations"]);
+  EXPECT_NEAR(named["cost"].get<double>(), defined["cost"].get<double>(), 1e-9);
+  for (const char* field : {"states", "controls", "gains", "covariance"}) {
+    ASSERT_EQ(named[field].size(), defined[field].size()) << field;
+    ASSERT_FALSE(named[field].empty()) << field;
+    for (std::size_t i = 0; i < named[field].size(); ++i) {
+      EXPECT_NEAR(named[field][i].get<double>(), defined[field][i].get<double>(), 1e-9) << field << "[" << i << "]";
+    }
+  }
+  // Malformed definitions: refused by the ROS 2 mapping (two values for one name, a model
+  // named too) and by the validator (an unknown symbol), naming the field.
+  auto refused = [&](const std::string& seq, const std::string& text) {
+    EXPECT_EQ(by_seq[seq]["status"], "invalid_request") << seq;
+    EXPECT_NE(by_seq[seq]["message"].get<std::string>().find(text), std::string::npos) << by_seq[seq]["message"];
+  };
+  refused("23", "model_definition.parameter_names, parameter_values: 1 names and 2 values");
+  refused("24", "model_definition.dynamics[2] (theta) 'v*tan(phi)/wheelbase': unknown symbol 'wheelbase'");
+  refused("25", "give either a model name or a model_definition");
+}
+
 TEST_F(Ros2Wire, ATrackingReportOnTheRosTopicMakesTheMonitorReplan) {
   RawReader replies(pp(), &tlqr_msgs_srv_dds__Plan_Response__desc, "rr/tlqr/planReply");
   RawReader policies(pp(), &tlqr_msgs_msg_dds__Policy__desc, "rt/tlqr/policy", true);

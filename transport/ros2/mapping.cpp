@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 #include <set>
+#include <string_view>
 
 #include "tlqr/types/limits.hpp"
 
@@ -21,6 +22,96 @@ std::vector<double> Values(const dds_sequence_double& s) {
 std::optional<Numbers> Optional(const dds_sequence_double& s) {
   if (s._length == 0) return std::nullopt;
   return Values(s);
+}
+
+std::vector<std::string> Texts(const dds_sequence_string& s) {
+  std::vector<std::string> v;
+  v.reserve(s._length);
+  for (uint32_t i = 0; i < s._length; ++i) v.push_back(Text(s._buffer[i]));
+  return v;
+}
+
+std::size_t Length(const char* s) { return s == nullptr ? 0 : std::strlen(s); }
+
+/// "<field>: has N <what>; give at most <max> (docs/models.md "Limits")" when `n` > `max`.
+std::string CountError(const std::string& field, uint32_t n, std::size_t max, const char* what) {
+  if (n <= max) return "";
+  return field + ": has " + std::to_string(n) + " " + what + "; give at most " + std::to_string(max) +
+         " (docs/models.md \"Limits\")";
+}
+
+/// A list of names or expressions of a definition: at most `max` entries of at most
+/// `length` characters each, checked before anything is copied.
+std::string TextsError(const std::string& field, const dds_sequence_string& s, std::size_t max, const char* what,
+                       std::size_t length) {
+  if (std::string e = CountError(field, s._length, max, what); !e.empty()) return e;
+  for (uint32_t i = 0; i < s._length; ++i) {
+    const std::string e = LengthError(field + "[" + std::to_string(i) + "]", Length(s._buffer[i]), length);
+    if (!e.empty()) return e;
+  }
+  return "";
+}
+
+/// A ModelDefinition whose fields are all empty or zero: the request has none.
+bool IsEmpty(const tlqr_msgs_msg_dds__ModelDefinition_& d) {
+  return d.states._length == 0 && d.controls._length == 0 && d.parameter_names._length == 0 &&
+         d.parameter_values._length == 0 && d.dynamics._length == 0 && Length(d.time) == 0 && d.dt.sec == 0 &&
+         d.dt.nanosec == 0 && d.u_min._length == 0 && d.u_max._length == 0 && d.x_min._length == 0 &&
+         d.x_max._length == 0 && d.angles._length == 0;
+}
+
+/// The definition of a ROS 2 request, or the message (its field first, after
+/// "model_definition.") of the rule it breaks: the counts and lengths of docs/models.md
+/// "Limits", one value per parameter name, each parameter once, a valid dt. The rest (the
+/// names' spelling, the expressions, the bounds against the counts) is the validator's.
+std::string ToDefinition(const tlqr_msgs_msg_dds__ModelDefinition_& d, ModelDefinition& out) {
+  const std::pair<const char*, const dds_sequence_string*> names[] = {
+      {"states", &d.states}, {"controls", &d.controls}, {"angles", &d.angles}};
+  for (const auto& [field, seq] : names) {
+    const auto max = static_cast<std::size_t>(std::string_view(field) == "controls" ? kMaxDefinedControls
+                                                                                      : kMaxDefinedStates);
+    if (std::string e = TextsError(field, *seq, max, "names", kMaxNameLength); !e.empty()) return e;
+  }
+  if (std::string e = TextsError("dynamics", d.dynamics, static_cast<std::size_t>(kMaxDefinedStates), "expressions",
+                                 kMaxExpressionLength);
+      !e.empty()) {
+    return e;
+  }
+  if (d.parameter_names._length != d.parameter_values._length) {
+    return "parameter_names, parameter_values: " + std::to_string(d.parameter_names._length) + " names and " +
+           std::to_string(d.parameter_values._length) + " values; give one value per name";
+  }
+  if (std::string e = TextsError("parameter_names", d.parameter_names,
+                                 static_cast<std::size_t>(kMaxDefinedParameters), "names", kMaxNameLength);
+      !e.empty()) {
+    return e;
+  }
+  if (std::string e = LengthError("time", Length(d.time), kMaxNameLength); !e.empty()) return e;
+  const std::pair<const char*, const dds_sequence_double*> numbers[] = {
+      {"u_min", &d.u_min}, {"u_max", &d.u_max}, {"x_min", &d.x_min}, {"x_max", &d.x_max}};
+  for (const auto& [field, seq] : numbers) {
+    const auto max = static_cast<std::size_t>(field[0] == 'u' ? kMaxDefinedControls : kMaxDefinedStates);
+    if (std::string e = CountError(field, seq->_length, max, "numbers"); !e.empty()) return e;
+  }
+  if (d.dt.nanosec >= 1000000000u) return "dt.nanosec: must be below 1000000000";
+  out.states = Texts(d.states);
+  out.controls = Texts(d.controls);
+  for (uint32_t i = 0; i < d.parameter_names._length; ++i) {
+    const std::string name = Text(d.parameter_names._buffer[i]);
+    if (!out.parameters.emplace(name, d.parameter_values._buffer[i]).second) {
+      return "parameter_names[" + std::to_string(i) + "]: " + Quote(name) +
+             " is given twice; give each parameter once";
+    }
+  }
+  out.dynamics = Texts(d.dynamics);
+  out.time = Text(d.time);
+  if (d.dt.sec != 0 || d.dt.nanosec != 0) out.dt = d.dt.sec + d.dt.nanosec * 1e-9;
+  out.u_min = Values(d.u_min);
+  out.u_max = Values(d.u_max);
+  out.x_min = Optional(d.x_min);
+  out.x_max = Optional(d.x_max);
+  out.angles = Texts(d.angles);
+  return "";
 }
 
 std::string Hex16(std::uint64_t v) {
@@ -174,7 +265,106 @@ PlanCall FromPlanRequest(const tlqr_msgs_srv_dds__Plan_Request_& sample) {
   for (const std::string* text : {&r.solver, &r.initial_guess}) {
     if (text->size() > kMaxNameLength) return refuse("solver, initial_guess: longer than " + std::to_string(kMaxNameLength) + " characters");
   }
+  if (!IsEmpty(s.model_definition)) {
+    if (!r.model.empty()) {
+      return refuse("model, model_definition: give either a model name or a model_definition, not both; "
+                    "leave model empty");
+    }
+    if (!r.model_params.empty()) {
+      return refuse("model_param_names: a defined model takes its parameters from "
+                    "model_definition.parameter_names and parameter_values; leave model_param_names empty");
+    }
+    ModelDefinition d;
+    if (std::string e = ToDefinition(s.model_definition, d); !e.empty()) return refuse("model_definition." + e);
+    r.model_definition = std::move(d);
+  }
   return call;
+}
+
+template <class Seq>
+void PlanRequestSample::PutTexts(Seq& seq, const std::vector<std::string>& v) {
+  std::vector<char*> items;
+  items.reserve(v.size());
+  for (const auto& text : v) items.push_back(Str(text));
+  const std::size_t n = items.size();
+  Point(seq, Keep(std::move(items)), n);
+}
+
+template <class Seq>
+void PlanRequestSample::PutNumbers(Seq& seq, const std::vector<double>& v) {
+  Point(seq, Keep(v), v.size());
+}
+
+PlanRequestSample::PlanRequestSample(RequestHeader header, const dds::RequestMessage& m) {
+  s_.request_header_guid = header.guid;
+  s_.request_header_seq = header.seq;
+  tlqr_msgs_msg_dds__PlanRequest_& s = s_.request;
+  const Request& r = m.request;
+  auto text = [this](const std::optional<std::string>& v) { return Str(v.value_or("")); };
+  auto numbers = [this](auto& seq, const std::optional<tlqr::Numbers>& v) {
+    PutNumbers(seq, v.value_or(tlqr::Numbers{}));
+  };
+  s.client_id = Str(m.client_id);
+  s.request_id = Str(m.request_id);
+  s.model = Str(r.model);
+  std::vector<std::string> names;
+  std::vector<double> values;
+  for (const auto& [name, value] : r.model_params) names.push_back(name), values.push_back(value);
+  PutTexts(s.model_param_names, names);
+  PutNumbers(s.model_param_values, values);
+  PutNumbers(s.start, r.start);
+  PutNumbers(s.goal, r.goal);
+  s.horizon = static_cast<uint32_t>(std::max(r.horizon, 0));
+  s.dt = r.dt ? ToDuration(*r.dt) : builtin_interfaces_msg_dds__Duration_{};
+  numbers(s.u_min, r.bounds.u_min);
+  numbers(s.u_max, r.bounds.u_max);
+  numbers(s.x_min, r.bounds.x_min);
+  numbers(s.x_max, r.bounds.x_max);
+  numbers(s.q, r.weights.Q);
+  numbers(s.r, r.weights.R);
+  numbers(s.qf, r.weights.Qf);
+  numbers(s.wx, r.weights.Wx);
+  numbers(s.wu, r.weights.Wu);
+  std::vector<tlqr_msgs_msg_dds__Obstacle_> obstacles;
+  for (const Obstacle& o : r.obstacles) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    obstacles.push_back({o.center.size() > 0 ? o.center[0] : nan, o.center.size() > 1 ? o.center[1] : nan, o.radius});
+  }
+  const std::size_t no = obstacles.size();
+  Point(s.obstacles, Keep(std::move(obstacles)), no);
+  s.obstacle_margin = r.obstacle_margin;
+  s.terminal_equality = r.terminal_equality;
+  s.replan_threshold = r.replan_threshold.value_or(0.0);
+  s.replan_metric = text(r.replan_metric);
+  s.deadline_ms = r.deadline_ms.value_or(0.0);
+  s.solver = Str(r.solver);
+  s.initial_guess = Str(r.initial_guess);
+  s.starts = static_cast<uint32_t>(std::max(r.starts, 0));
+  s.noise_eps = r.noise_eps.value_or(0.0);
+  s.max_iterations = static_cast<uint32_t>(std::max(r.max_iterations.value_or(0), 0));
+  s.angle_error = text(r.angle_error);
+  s.search_ms = r.search_ms.value_or(0.0);
+  s.integrator = text(r.integrator);
+  tlqr_msgs_msg_dds__ModelDefinition_& d = s.model_definition;
+  d.time = Str("");
+  if (r.model_definition) {
+    const ModelDefinition& def = *r.model_definition;
+    PutTexts(d.states, def.states);
+    PutTexts(d.controls, def.controls);
+    names.clear();
+    values.clear();
+    for (const auto& [name, value] : def.parameters) names.push_back(name), values.push_back(value);
+    PutTexts(d.parameter_names, names);
+    PutNumbers(d.parameter_values, values);
+    PutTexts(d.dynamics, def.dynamics);
+    d.time = Str(def.time);
+    d.dt = def.dt ? ToDuration(*def.dt) : builtin_interfaces_msg_dds__Duration_{};
+    PutNumbers(d.u_min, def.u_min);
+    PutNumbers(d.u_max, def.u_max);
+    numbers(d.x_min, def.x_min);
+    numbers(d.x_max, def.x_max);
+    PutTexts(d.angles, def.angles);
+  }
 }
 
 PolicySample::PolicySample(const dds::PlanMessage& m, const std::string& frame_id, RosTime stamp) {

@@ -72,6 +72,22 @@ class Storage {
   std::deque<std::shared_ptr<void>> vectors_;
 };
 
+/// The other way: the Plan service request a ROS 2 client writes for `m` (client_id,
+/// request_id and the request), as FromPlanRequest reads it back. A field left out of the
+/// request is written as its "left out" value (0, empty); what a ROS 2 request cannot carry
+/// (warm_start; an obstacle's center beyond (x, y)) is not written.
+class PlanRequestSample : Storage {
+ public:
+  PlanRequestSample(RequestHeader header, const dds::RequestMessage& m);
+  const tlqr_msgs_srv_dds__Plan_Request_& get() const { return s_; }
+ private:
+  template <class Seq>
+  void PutTexts(Seq& seq, const std::vector<std::string>& v);
+  template <class Seq>
+  void PutNumbers(Seq& seq, const std::vector<double>& v);
+  tlqr_msgs_srv_dds__Plan_Request_ s_{};
+};
+
 /// tlqr_msgs/Policy of a plan (Policy.msg: matrices flattened step-major).
 class PolicySample : Storage {
  public:

@@ -8,7 +8,7 @@
 string client_id
 string request_id
 
-string model                    # required: car, unicycle, double_integrator_2d, ...
+string model                    # car, unicycle, double_integrator_2d, ...; empty with model_definition
 string[] model_param_names      # e.g. ["wheelbase"]; as many names as values
 float64[] model_param_values
 float64[] start                 # required: nx numbers
@@ -44,3 +44,4 @@ uint32 max_iterations           # 0: the solver's default
 string angle_error              # empty: circular; or plain
 float64 search_ms                # 0: the default search budget (docs/request.md, The search)
 string integrator               # empty: euler; or rk4
+ModelDefinition model_definition  # a model written out instead of named; all empty: none

@@ -1,8 +1,11 @@
-// The ROS 2 mapping (transport/ros2, docs/ros2.md): names, the request's defaults, the tube's
-// ellipses.
+// The ROS 2 mapping (transport/ros2, docs/ros2.md): names, the request's defaults, a request
+// (model_definition included) written as a ROS 2 sample and read back, every malformed
+// model_definition field refused naming the field, the tube's ellipses.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "tlqr/ros2/mapping.hpp"
 #include "tlqr/ros2/names.hpp"
@@ -70,6 +73,280 @@ TEST(Ros2Mapping, ZeroAndEmptyFieldsAreLeftOutAndTheIdsComeFromTheHeader) {
   s.request.dt = {0, 1000000000};
   EXPECT_NE(FromPlanRequest(s).refused.find("dt.nanosec"), std::string::npos);
 }
+
+// The paper car as a continuous model (docs/models.md "Models defined in the request").
+ModelDefinition CarDefinition() {
+  ModelDefinition d;
+  d.states = {"px", "py", "theta"};
+  d.controls = {"v", "phi"};
+  d.parameters = {{"L", 0.5}, {"k", -2.25}};
+  d.dynamics = {"v*cos(theta)", "v*sin(theta)", "k*0 + v*tan(phi)/L"};
+  d.time = "continuous";
+  d.dt = 0.7;
+  d.u_min = {-0.6, -1.5};
+  d.u_max = {0.6, 1.5};
+  d.x_max = Numbers{10, 20, 30};
+  d.angles = {"theta"};
+  return d;
+}
+
+/// Every field a ROS 2 request carries, each away from its "left out" value.
+dds::RequestMessage FullRequest() {
+  dds::RequestMessage m;
+  m.client_id = "robot7";
+  m.request_id = "r-3";
+  Request& r = m.request;
+  r.model = "car";
+  r.model_params = {{"wheelbase", 0.4}};
+  r.start = {-1.5, 0.5, 0.0};
+  r.goal = {-0.5, 1.0, 0.25};
+  r.horizon = 20;
+  r.dt = 0.7;
+  r.bounds.u_min = Numbers{-0.5, -1.0};
+  r.bounds.u_max = Numbers{0.5, 1.0};
+  r.bounds.x_min = Numbers{-5, -5, -INFINITY};
+  r.bounds.x_max = Numbers{5, 5, INFINITY};
+  r.weights.Q = Numbers{1, 2, 3};
+  r.weights.R = Numbers{1, 0.5, 0.5, 2};
+  r.weights.Qf = Numbers{100, 100, 10};
+  r.weights.Wx = Numbers{1, 1, 1};
+  r.weights.Wu = Numbers{2, 2};
+  r.obstacles = {Obstacle{{-1.0, 0.75}, 0.1}, Obstacle{{2.0, -3.0}, 0.5}};
+  r.obstacle_margin = 0.05;
+  r.terminal_equality = true;
+  r.replan_threshold = 0.2;
+  r.replan_metric = "mahalanobis";
+  r.deadline_ms = 1500;
+  r.solver = "riccati";
+  r.initial_guess = "interpolate";
+  r.starts = 4;
+  r.noise_eps = 0.01;
+  r.max_iterations = 77;
+  r.angle_error = "plain";
+  r.search_ms = 12.5;
+  r.integrator = "rk4";
+  return m;
+}
+
+void ExpectSameDefinition(const std::optional<ModelDefinition>& a, const std::optional<ModelDefinition>& b) {
+  ASSERT_EQ(a.has_value(), b.has_value());
+  if (!a) return;
+  EXPECT_EQ(a->states, b->states);
+  EXPECT_EQ(a->controls, b->controls);
+  EXPECT_EQ(a->parameters, b->parameters);
+  EXPECT_EQ(a->dynamics, b->dynamics);
+  EXPECT_EQ(a->time, b->time);
+  ASSERT_EQ(a->dt.has_value(), b->dt.has_value());
+  if (a->dt) {
+    EXPECT_NEAR(*a->dt, *b->dt, 1e-9);
+  }
+  EXPECT_EQ(a->u_min, b->u_min);
+  EXPECT_EQ(a->u_max, b->u_max);
+  EXPECT_EQ(a->x_min, b->x_min);
+  EXPECT_EQ(a->x_max, b->x_max);
+  EXPECT_EQ(a->angles, b->angles);
+}
+
+void ExpectSameRequest(const dds::RequestMessage& x, const dds::RequestMessage& y) {
+  EXPECT_EQ(x.client_id, y.client_id);
+  EXPECT_EQ(x.request_id, y.request_id);
+  const Request &a = x.request, &b = y.request;
+  EXPECT_EQ(a.model, b.model);
+  EXPECT_EQ(a.model_params, b.model_params);
+  EXPECT_EQ(a.start, b.start);
+  EXPECT_EQ(a.goal, b.goal);
+  EXPECT_EQ(a.horizon, b.horizon);
+  ASSERT_EQ(a.dt.has_value(), b.dt.has_value());
+  if (a.dt) {
+    EXPECT_NEAR(*a.dt, *b.dt, 1e-9);  // a Duration keeps nanoseconds
+  }
+  EXPECT_EQ(a.bounds.u_min, b.bounds.u_min);
+  EXPECT_EQ(a.bounds.u_max, b.bounds.u_max);
+  EXPECT_EQ(a.bounds.x_min, b.bounds.x_min);
+  EXPECT_EQ(a.bounds.x_max, b.bounds.x_max);
+  EXPECT_EQ(a.weights.Q, b.weights.Q);
+  EXPECT_EQ(a.weights.R, b.weights.R);
+  EXPECT_EQ(a.weights.Qf, b.weights.Qf);
+  EXPECT_EQ(a.weights.Wx, b.weights.Wx);
+  EXPECT_EQ(a.weights.Wu, b.weights.Wu);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
+    EXPECT_EQ(a.obstacles[i].center, b.obstacles[i].center);
+    EXPECT_EQ(a.obstacles[i].radius, b.obstacles[i].radius);
+  }
+  EXPECT_EQ(a.obstacle_margin, b.obstacle_margin);
+  EXPECT_EQ(a.terminal_equality, b.terminal_equality);
+  EXPECT_EQ(a.replan_threshold, b.replan_threshold);
+  EXPECT_EQ(a.replan_metric, b.replan_metric);
+  EXPECT_EQ(a.deadline_ms, b.deadline_ms);
+  EXPECT_EQ(a.solver, b.solver);
+  EXPECT_EQ(a.initial_guess, b.initial_guess);
+  EXPECT_EQ(a.starts, b.starts);
+  EXPECT_EQ(a.noise_eps, b.noise_eps);
+  EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.angle_error, b.angle_error);
+  EXPECT_EQ(a.search_ms, b.search_ms);
+  EXPECT_EQ(a.integrator, b.integrator);
+  ExpectSameDefinition(a.model_definition, b.model_definition);
+}
+
+PlanCall ReadBack(const dds::RequestMessage& m) {
+  const PlanRequestSample sample({0x99, 5}, m);
+  PlanCall call = FromPlanRequest(sample.get());
+  EXPECT_EQ(call.header, (RequestHeader{0x99, 5}));
+  return call;
+}
+
+TEST(Ros2Mapping, EveryFieldOfARequestIsWrittenAndReadBack) {
+  const dds::RequestMessage m = FullRequest();
+  const PlanCall call = ReadBack(m);
+  EXPECT_TRUE(call.refused.empty()) << call.refused;
+  ExpectSameRequest(call.message, m);
+  EXPECT_FALSE(call.message.request.model_definition);
+}
+
+TEST(Ros2Mapping, AModelDefinitionIsWrittenAndReadBack) {
+  dds::RequestMessage m = FullRequest();
+  m.request.model.clear();
+  m.request.model_params.clear();
+  m.request.model_definition = CarDefinition();
+  const PlanCall call = ReadBack(m);
+  EXPECT_TRUE(call.refused.empty()) << call.refused;
+  ExpectSameRequest(call.message, m);
+  // The sample as a ROS 2 client fills it: parameters as two parallel lists.
+  const PlanRequestSample sample({1, 1}, m);
+  const auto& d = sample.get().request.model_definition;
+  ASSERT_EQ(d.parameter_names._length, 2u);
+  EXPECT_STREQ(d.parameter_names._buffer[0], "L");
+  EXPECT_EQ(d.parameter_values._buffer[0], 0.5);
+  EXPECT_EQ(d.dt.sec, 0);
+  EXPECT_EQ(d.dt.nanosec, 700000000u);
+  // Left out: no x_min, no dt (the request's dt is then required, by the validator).
+  m.request.model_definition->x_max.reset();
+  m.request.model_definition->dt.reset();
+  m.request.model_definition->angles.clear();
+  ExpectSameRequest(ReadBack(m).message, m);
+}
+
+TEST(Ros2Mapping, ADefinitionWithAllFieldsEmptyIsNoneAndAnyFieldSetMakesOne) {
+  dds::RequestMessage m = FullRequest();
+  const PlanRequestSample sample({1, 1}, m);
+  tlqr_msgs_srv_dds__Plan_Request_ s = sample.get();
+  EXPECT_FALSE(FromPlanRequest(s).message.request.model_definition);
+  s.request.model = nullptr;  // Text() reads it as ""
+  s.request.model_param_names._length = s.request.model_param_values._length = 0;
+  s.request.model_definition.dt = {1, 0};
+  const PlanCall call = FromPlanRequest(s);
+  EXPECT_TRUE(call.refused.empty()) << call.refused;
+  ASSERT_TRUE(call.message.request.model_definition);
+  EXPECT_EQ(call.message.request.model_definition->dt, std::optional<double>(1.0));
+  EXPECT_TRUE(call.message.request.model_definition->states.empty());  // the validator refuses it
+}
+
+/// The refusal of `m` once `change` is applied to its written sample.
+template <class Change>
+std::string RefusalOf(const dds::RequestMessage& m, Change change) {
+  const PlanRequestSample sample({1, 1}, m);
+  tlqr_msgs_srv_dds__Plan_Request_ s = sample.get();
+  std::vector<char*> texts;
+  std::vector<double> numbers;
+  change(s.request, s.request.model_definition, texts, numbers);
+  const PlanCall call = FromPlanRequest(s);
+  if (!call.refused.empty()) {
+    EXPECT_FALSE(call.message.request.model_definition) << "a refused request keeps nothing";
+  }
+  return call.refused;
+}
+
+#define EXPECT_REFUSED(change, text)                                                      \
+  do {                                                                                    \
+    const std::string e = RefusalOf(defined, change);                                     \
+    EXPECT_EQ(e.rfind(text, 0), 0u) << "refusal: " << e << "\nexpected to start: " << text; \
+  } while (false)
+
+TEST(Ros2Mapping, EveryMalformedDefinitionFieldIsRefusedNamingTheField) {
+  dds::RequestMessage defined = FullRequest();
+  defined.request.model.clear();
+  defined.request.model_params.clear();
+  defined.request.model_definition = CarDefinition();
+  using Req = tlqr_msgs_msg_dds__PlanRequest_;
+  using Def = tlqr_msgs_msg_dds__ModelDefinition_;
+  using Texts = std::vector<char*>;
+  using Doubles = std::vector<double>;
+  static char kName[] = "x", kModel[] = "car";
+  static std::string long_name(kMaxNameLength + 1, 'a'), long_expression(kMaxExpressionLength + 1, '1');
+  // n copies of kName as the sequence `seq`.
+  auto names = [](auto& seq, Texts& keep, std::size_t n) {
+    keep.assign(n, kName);
+    seq._buffer = keep.data();
+    seq._length = seq._maximum = static_cast<uint32_t>(n);
+  };
+  auto doubles = [](auto& seq, Doubles& keep, std::size_t n) {
+    keep.assign(n, 1.0);
+    seq._buffer = keep.data();
+    seq._length = seq._maximum = static_cast<uint32_t>(n);
+  };
+  EXPECT_EQ(RefusalOf(defined, [](Req&, Def&, Texts&, Doubles&) {}), "");
+
+  EXPECT_REFUSED([](Req& r, Def&, Texts&, Doubles&) { r.model = kModel; },
+                 "request.model, model_definition: give either a model name or a model_definition, not both");
+  EXPECT_REFUSED(
+      [&](Req& r, Def&, Texts& t, Doubles& v) {
+        names(r.model_param_names, t, 1);
+        doubles(r.model_param_values, v, 1);
+      },
+      "request.model_param_names: a defined model takes its parameters from model_definition.parameter_names");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts& t, Doubles&) { names(d.states, t, kMaxDefinedStates + 1); },
+                 "request.model_definition.states: has 17 names; give at most 16");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts& t, Doubles&) { names(d.controls, t, kMaxDefinedControls + 1); },
+                 "request.model_definition.controls: has 9 names; give at most 8");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts& t, Doubles&) { names(d.angles, t, kMaxDefinedStates + 1); },
+                 "request.model_definition.angles: has 17 names; give at most 16");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts& t, Doubles&) { names(d.dynamics, t, kMaxDefinedStates + 1); },
+                 "request.model_definition.dynamics: has 17 expressions; give at most 16");
+  EXPECT_REFUSED(
+      [&](Req&, Def& d, Texts& t, Doubles& v) {
+        names(d.parameter_names, t, kMaxDefinedParameters + 1);
+        doubles(d.parameter_values, v, kMaxDefinedParameters + 1);
+      },
+      "request.model_definition.parameter_names: has 33 names; give at most 32");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts&, Doubles& v) { doubles(d.parameter_values, v, 3); },
+                 "request.model_definition.parameter_names, parameter_values: 2 names and 3 values; give one value per name");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.parameter_names._buffer[1] = d.parameter_names._buffer[0]; },
+                 "request.model_definition.parameter_names[1]: 'L' is given twice; give each parameter once");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.states._buffer[1] = long_name.data(); },
+                 "request.model_definition.states[1]: is 65 characters long; give at most 64 characters");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.controls._buffer[0] = long_name.data(); },
+                 "request.model_definition.controls[0]: is 65 characters long");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.parameter_names._buffer[0] = long_name.data(); },
+                 "request.model_definition.parameter_names[0]: is 65 characters long");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.angles._buffer[0] = long_name.data(); },
+                 "request.model_definition.angles[0]: is 65 characters long");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.dynamics._buffer[2] = long_expression.data(); },
+                 "request.model_definition.dynamics[2]: is 2001 characters long; give at most 2000 characters");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.time = long_name.data(); },
+                 "request.model_definition.time: is 65 characters long");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts&, Doubles& v) { doubles(d.u_min, v, kMaxDefinedControls + 1); },
+                 "request.model_definition.u_min: has 9 numbers; give at most 8");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts&, Doubles& v) { doubles(d.u_max, v, kMaxDefinedControls + 1); },
+                 "request.model_definition.u_max: has 9 numbers; give at most 8");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts&, Doubles& v) { doubles(d.x_min, v, kMaxDefinedStates + 1); },
+                 "request.model_definition.x_min: has 17 numbers; give at most 16");
+  EXPECT_REFUSED([&](Req&, Def& d, Texts&, Doubles& v) { doubles(d.x_max, v, kMaxDefinedStates + 1); },
+                 "request.model_definition.x_max: has 17 numbers; give at most 16");
+  EXPECT_REFUSED([](Req&, Def& d, Texts&, Doubles&) { d.dt.nanosec = 1000000000u; },
+                 "request.model_definition.dt.nanosec: must be below 1000000000");
+  // At the limits: accepted by the mapping (the validator checks the rest).
+  const std::string at_limit = RefusalOf(defined, [&](Req&, Def& d, Texts& t, Doubles&) {
+    names(d.states, t, kMaxDefinedStates);
+    static std::string name(kMaxNameLength, 'b'), expression(kMaxExpressionLength, '1');
+    d.controls._buffer[0] = name.data();
+    d.dynamics._buffer[0] = expression.data();
+  });
+  EXPECT_EQ(at_limit, "");
+}
+
+#undef EXPECT_REFUSED
 
 TEST(Ros2Mapping, TheTwoSigmaEllipseOfADiagonalAndOfARotatedCovariance) {
   Ellipse e = TwoSigmaEllipse(4.0, 0.0, 1.0);
