@@ -9,6 +9,7 @@
 //
 //   solver_bench [--quick]     (--quick: K <= 200, fewer repeats)
 //   solver_bench --models      (only the models' rows)
+//   solver_bench --derivatives (only the models' derivatives per call)
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -189,22 +190,30 @@ void VehicleRow(tlqr::TrajectoryOptimizer& opt, const char* model, int nx, const
               res.status == tlqr::Status::kOk ? "" : "  (not ok)");
 }
 
-void ModelRows(bool quick) {
-  auto riccati = tlqr::MakeRiccatiOptimizer();
-  auto ipopt = tlqr::MakeIpoptOptimizer();
+// DerivativesRaw per call: the car hand-written, automatic (dual.hpp) and with nested Eigen
+// AutoDiffScalar (the former template), interleaved; then every model with both integrators.
+void DerivativeRows() {
   const auto hand = tlqr::MakeModel("car");  // Euler: hand-written derivatives
   const tlqr::bench::AdCarModel ad(0.5);
+  const tlqr::bench::EigenAdCarModel eigen_ad(0.5);
   const auto ad_rk4 = tlqr::MakeModel("car", {}, tlqr::Integrator::kRk4);
   for (int rep = 0; rep < 3; ++rep) {  // interleaved
-    const double h = DerivativeNs(*hand), a = DerivativeNs(ad), a4 = DerivativeNs(*ad_rk4);
-    std::printf("car DerivativesRaw per call: hand %.1f ns, AD %.1f ns (%.2fx), AD rk4 %.1f ns\n", h, a,
-                a / h, a4);
+    const double h = DerivativeNs(*hand), a = DerivativeNs(ad), e = DerivativeNs(eigen_ad);
+    const double a4 = DerivativeNs(*ad_rk4);
+    std::printf("car DerivativesRaw per call: hand %.1f ns, AD %.1f ns (%.2fx), Eigen AutoDiffScalar %.1f ns "
+                "(%.2fx), AD rk4 %.1f ns\n", h, a, a / h, e, e / h, a4);
   }
   for (const char* name : {"unicycle", "double_integrator_2d", "bicycle", "diff_drive", "car_trailer"}) {
     std::printf("%s DerivativesRaw per call: euler %.1f ns, rk4 %.1f ns\n", name,
                 DerivativeNs(*tlqr::MakeModel(name)),
                 DerivativeNs(*tlqr::MakeModel(name, {}, tlqr::Integrator::kRk4)));
   }
+}
+
+void ModelRows(bool quick) {
+  auto riccati = tlqr::MakeRiccatiOptimizer();
+  auto ipopt = tlqr::MakeIpoptOptimizer();
+  DerivativeRows();
   std::printf("car, paper start/goal, dt = 14/K, zero guess; hand-written vs automatic derivatives\n");
   for (int K : {20, 100, 1000}) {
     CarRows(*riccati, K, std::max(quick ? 5 : 11, (quick ? 200 : 4000) / K));
@@ -283,6 +292,10 @@ int main(int argc, char** argv) {
   tlqr::runtime::KeepFreedMemory();  // the programs' heap policy (runtime/heap.hpp)
   if (argc > 1 && std::strcmp(argv[1], "--defined") == 0) {
     DefinedRows();
+    return 0;
+  }
+  if (argc > 1 && std::strcmp(argv[1], "--derivatives") == 0) {
+    DerivativeRows();
     return 0;
   }
   if (argc > 1 && std::strcmp(argv[1], "--models") == 0) {

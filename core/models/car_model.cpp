@@ -10,9 +10,8 @@ namespace {
 
 // With "rk4" every derivative comes from the automatic differentiation of the step. With
 // "euler" (the paper's step, what nearly every request uses) the step and its derivatives are
-// the hand-written ones below: the automatically differentiated ones make a riccati solve of
-// the paper car about 2x slower (docs/benchmarks.md, "Models"). The generic model test
-// checks both against central differences.
+// the hand-written ones below (docs/benchmarks.md, "Models", compares them with the
+// automatic ones). The generic model test checks both against central differences.
 class CarModel final : public AdModel<CarModel, 3, 2> {
  public:
   CarModel(double wheelbase, Integrator integrator) : AdModel(integrator), L_(wheelbase) {}

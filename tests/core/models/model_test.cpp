@@ -162,6 +162,53 @@ INSTANTIATE_TEST_SUITE_P(AllModels, ModelDerivatives, ::testing::ValuesIn(AllMod
                            return p.param.name + "_" + IntegratorName(p.param.integrator);
                          });
 
+// The scalars of the automatic differentiation (dual.hpp) on every operation and function
+// they offer, the registered models' and the others: first derivatives against central
+// differences of the double function, second derivatives against central differences of
+// the first.
+template <class S>
+S EveryOperation(const S* z) {
+  using std::cos, std::exp, std::log, std::sin, std::sqrt, std::tan;
+  S a = exp(z[0]) * log(z[1] + 3.0) / sqrt(2.0 + z[2]) + tan(z[0] * z[1]) - cos(z[2]) / (1.0 + z[0] * z[0]);
+  S b = 2.0 / (z[1] - 4.0) + sin(z[1]) * (3.0 - z[2]) - (-z[0]) * 0.5 + z[2] / 3.0;
+  a += b;
+  a -= z[0] * z[2];
+  a *= 1.0 + z[1];
+  a /= 2.0 + z[0] * z[0];
+  return a - 1.0 + (1.0 - z[2]) * (z[0] - z[1]);
+}
+
+TEST(DualScalars, EveryOperationMatchesCentralDifferences) {
+  testing::Rng rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d z = 0.8 * rng.Vector(3);
+    Dual<3> d[3];
+    HyperDual<3> hd[3];
+    for (int i = 0; i < 3; ++i) d[i] = Dual<3>::Variable(z(i), i), hd[i] = HyperDual<3>::Variable(z(i), i);
+    const Dual<3> f1 = EveryOperation(d);
+    const HyperDual<3> f2 = EveryOperation(hd);
+    EXPECT_DOUBLE_EQ(f1.value(), EveryOperation(z.data()));
+    EXPECT_DOUBLE_EQ(f2.value(), f1.value());
+    const double h = 1e-6;
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d zp = z, zm = z;
+      zp(j) += h;
+      zm(j) -= h;
+      const double fd = (EveryOperation(zp.data()) - EveryOperation(zm.data())) / (2 * h);
+      EXPECT_NEAR(f1.g[j], fd, 1e-6 * (1 + std::abs(fd))) << "trial " << trial << " d/dz" << j;
+      EXPECT_NEAR(f2.g[j], f1.g[j], 1e-13 * (1 + std::abs(fd)));
+      Dual<3> dp[3], dm[3];
+      for (int i = 0; i < 3; ++i) dp[i] = Dual<3>::Variable(zp(i), i), dm[i] = Dual<3>::Variable(zm(i), i);
+      const Dual<3> gp = EveryOperation(dp), gm = EveryOperation(dm);
+      for (int i = 0; i < 3; ++i) {
+        const double fd2 = (gp.g[i] - gm.g[i]) / (2 * h);
+        EXPECT_NEAR(f2.second(i, j), fd2, 1e-5 * (1 + std::abs(fd2))) << "trial " << trial << " " << i << j;
+        EXPECT_EQ(f2.second(i, j), f2.second(j, i));
+      }
+    }
+  }
+}
+
 TEST(ModelRegistry, ListsTheSixBuiltInModels) {
   EXPECT_EQ(ModelNames(), "car, unicycle, double_integrator_2d, bicycle, diff_drive, car_trailer");
   EXPECT_EQ(AllModelCases().size(), 12u);
