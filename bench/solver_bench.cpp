@@ -26,7 +26,7 @@
 #include "tlqr/optimizer/trajectory_optimizer.hpp"
 #include "tlqr/planner/planner.hpp"
 #include "tlqr/runtime/heap.hpp"
-#include "ad_car_model.hpp"
+#include "reference_car_models.hpp"
 #include "tlqr/scenarios/rng.hpp"
 #include "tlqr/scenarios/scenarios.hpp"
 
@@ -145,9 +145,9 @@ double DerivativeNs(const tlqr::Model& m) {
 // automatically differentiated derivatives, solve by solve interleaved (same moments of
 // load), on one backend: median solve times, iterations, costs.
 void CarRows(tlqr::TrajectoryOptimizer& opt, int K, int repeats) {
-  tlqr::PlanningProblem hand = CarProblem(K, {-1.5, 0.5, 0.0});  // the library's car
-  tlqr::PlanningProblem ad = CarProblem(K, {-1.5, 0.5, 0.0});
-  ad.model = std::make_shared<tlqr::bench::AdCarModel>(0.5);
+  tlqr::PlanningProblem hand = CarProblem(K, {-1.5, 0.5, 0.0});
+  hand.model = std::make_shared<tlqr::bench::HandCarModel>(0.5);
+  tlqr::PlanningProblem ad = CarProblem(K, {-1.5, 0.5, 0.0});  // the library's car
   const tlqr::InitialGuess zero = tlqr::MakeGuess(ad, "zero");
   std::vector<double> th, ta;
   tlqr::SolveResult rh, ra;
@@ -193,12 +193,12 @@ void VehicleRow(tlqr::TrajectoryOptimizer& opt, const char* model, int nx, const
 // DerivativesRaw per call: the car hand-written, automatic (dual.hpp) and with nested Eigen
 // AutoDiffScalar (the former template), interleaved; then every model with both integrators.
 void DerivativeRows() {
-  const auto hand = tlqr::MakeModel("car");  // Euler: hand-written derivatives
-  const tlqr::bench::AdCarModel ad(0.5);
+  const tlqr::bench::HandCarModel hand(0.5);
+  const auto ad = tlqr::MakeModel("car");  // the library's car
   const tlqr::bench::EigenAdCarModel eigen_ad(0.5);
   const auto ad_rk4 = tlqr::MakeModel("car", {}, tlqr::Integrator::kRk4);
   for (int rep = 0; rep < 3; ++rep) {  // interleaved
-    const double h = DerivativeNs(*hand), a = DerivativeNs(ad), e = DerivativeNs(eigen_ad);
+    const double h = DerivativeNs(hand), a = DerivativeNs(*ad), e = DerivativeNs(eigen_ad);
     const double a4 = DerivativeNs(*ad_rk4);
     std::printf("car DerivativesRaw per call: hand %.1f ns, AD %.1f ns (%.2fx), Eigen AutoDiffScalar %.1f ns "
                 "(%.2fx), AD rk4 %.1f ns\n", h, a, a / h, e, e / h, a4);

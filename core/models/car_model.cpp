@@ -8,10 +8,10 @@
 namespace tlqr {
 namespace {
 
-// With "rk4" every derivative comes from the automatic differentiation of the step. With
-// "euler" (the paper's step, what nearly every request uses) the step and its derivatives are
-// the hand-written ones below (docs/benchmarks.md, "Models", compares them with the
-// automatic ones). The generic model test checks both against central differences.
+// Every derivative, with both integrators, comes from the automatic differentiation of the
+// template (ad_model.hpp). The hand-written ones of the Euler step that the car had make a
+// riccati solve a few per cent faster only (docs/benchmarks.md, "Models"); the benchmark keeps
+// them as a reference.
 class CarModel final : public AdModel<CarModel, 3, 2> {
  public:
   CarModel(double wheelbase, Integrator integrator) : AdModel(integrator), L_(wheelbase) {}
@@ -27,85 +27,7 @@ class CarModel final : public AdModel<CarModel, 3, 2> {
     xdot[2] = u[0] * tan(u[1]) / L_;
   }
 
-  void StepRaw(double dt, const double* x, const double* u, double* next) const override {
-    if (!Euler()) return AdModel::StepRaw(dt, x, u, next);
-    const double v = u[0], phi = u[1], th = x[2];
-    next[0] = x[0] + dt * v * std::cos(th);
-    next[1] = x[1] + dt * v * std::sin(th);
-    next[2] = th + dt * (v / L_) * (std::sin(phi) / std::cos(phi));
-  }
-
-  void JacobiansRaw(double dt, const double* x, const double* u, double* A,
-                    double* B) const override {
-    if (!Euler()) return AdModel::JacobiansRaw(dt, x, u, A, B);
-    double H[25], lambda[3] = {0, 0, 0};
-    EulerDerivatives(dt, x, u, lambda, A, B, H);
-  }
-
-  void WeightedHessianRaw(double dt, const double* x, const double* u, const double* lambda,
-                          double* H) const override {
-    if (!Euler()) return AdModel::WeightedHessianRaw(dt, x, u, lambda, H);
-    double A[9], B[6];
-    EulerDerivatives(dt, x, u, lambda, A, B, H);
-  }
-
-  void DerivativesRaw(double dt, const double* x, const double* u, const double* lambda,
-                      double* A, double* B, double* H) const override {
-    if (!Euler()) return AdModel::DerivativesRaw(dt, x, u, lambda, A, B, H);
-    EulerDerivatives(dt, x, u, lambda, A, B, H);
-  }
-
-  void Step(double dt, const VecRef& x, const VecRef& u,
-            Eigen::Ref<Eigen::VectorXd> next) const override {
-    double n[3];
-    StepRaw(dt, x.data(), u.data(), n);
-    next = Eigen::Map<const Eigen::Vector3d>(n);
-  }
-
-  void Jacobians(double dt, const VecRef& x, const VecRef& u, Eigen::Ref<Eigen::MatrixXd> A,
-                 Eigen::Ref<Eigen::MatrixXd> B) const override {
-    Eigen::Matrix3d a;
-    Eigen::Matrix<double, 3, 2> b;
-    JacobiansRaw(dt, x.data(), u.data(), a.data(), b.data());
-    A = a;
-    B = b;
-  }
-
-  void WeightedHessian(double dt, const VecRef& x, const VecRef& u, const VecRef& lambda,
-                       Eigen::Ref<Eigen::MatrixXd> H) const override {
-    Eigen::Matrix<double, 5, 5> h;
-    WeightedHessianRaw(dt, x.data(), u.data(), lambda.data(), h.data());
-    H = h;
-  }
-
  private:
-  bool Euler() const { return integrator() == Integrator::kEuler; }
-
-  // The Euler step's A, B and weighted second derivatives over z = (px, py, theta, v, phi)
-  // (docs/models.md, car), one evaluation of each sine and cosine.
-  void EulerDerivatives(double dt, const double* x, const double* u, const double* lambda,
-                        double* A, double* B, double* H) const {
-    const double v = u[0], phi = u[1], th = x[2];
-    const double c = std::cos(th), s = std::sin(th), cp = std::cos(phi), sp = std::sin(phi);
-    const double sec2 = 1.0 / (cp * cp), tp = sp / cp;
-    Eigen::Map<Eigen::Matrix3d> a(A);
-    Eigen::Map<Eigen::Matrix<double, 3, 2>> b(B);
-    Eigen::Map<Eigen::Matrix<double, 5, 5>> h(H);
-    a.setIdentity();
-    a(0, 2) = -dt * v * s;
-    a(1, 2) = dt * v * c;
-    b.setZero();
-    b(0, 0) = dt * c;
-    b(1, 0) = dt * s;
-    b(2, 0) = dt * tp / L_;
-    b(2, 1) = dt * v / (L_ * cp * cp);
-    h.setZero();
-    h(2, 2) = -dt * v * (lambda[0] * c + lambda[1] * s);
-    h(2, 3) = h(3, 2) = dt * (-lambda[0] * s + lambda[1] * c);
-    h(3, 4) = h(4, 3) = lambda[2] * dt * sec2 / L_;
-    h(4, 4) = lambda[2] * dt * v / L_ * 2.0 * sec2 * tp;
-  }
-
   double L_;
 };
 

@@ -340,10 +340,14 @@ TEST(PlannerSearch, TheDefaultSearchReachesTheReferenceOptimumOfThePaperScenario
   EXPECT_EQ(plan.details.stop_reason, "converged");
   EXPECT_EQ(plan.details.solver, "riccati");
   EXPECT_GT(plan.details.search_ms, 0.0);
-  // 12 first guesses, then rounds of 8; it converges 4 quiet rounds after the last gain.
+  // 12 first guesses, then rounds of 8; it converges 4 quiet rounds after the last gain. A
+  // quiet round may still return the plan: one better than the incumbent by at most 1e-9
+  // relative is no gain (docs/request.md "The search") but is kept, and several starts reach
+  // the optimum within rounding of each other.
   EXPECT_GE(plan.details.starts_tried, 12 + 4 * 8);
   EXPECT_EQ((plan.details.starts_tried - 12) % 8, 0);
-  EXPECT_LT(plan.details.start_index, plan.details.starts_tried - 4 * 8 + 8);
+  EXPECT_GE(plan.details.start_index, 0);
+  EXPECT_LT(plan.details.start_index, plan.details.starts_tried);
   EXPECT_EQ(planner.solves(), plan.details.starts_tried);
 }
 
