@@ -19,7 +19,7 @@ target_link_libraries(core_bench PRIVATE tlqr_runtime tlqr_core tlqr_warnings)
 add_executable(solver_bench solver_bench.cpp)
 target_link_libraries(solver_bench PRIVATE tlqr_runtime tlqr_core tlqr_scenarios tlqr_expr tlqr_warnings)
 target_include_directories(solver_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# As the models library (core/models/CMakeLists.txt), for the car of ad_car_model.hpp.
+# As the models library (core/models/CMakeLists.txt), for the cars of reference_car_models.hpp.
 target_compile_options(solver_bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # Scale-out: plans/s with 1 and 2 servers, takeover time after a kill.

@@ -3,9 +3,9 @@
 // the initial guess. Prints one table: cold solve (median over repeats) and iterations,
 // warm re-solve after a one-step shift, TV-LQR gain computation, and the peak RSS.
 //
-// Then the models (docs/models.md): the automatically differentiated car against the car
-// with hand-written derivatives, solve by solve interleaved, and the new vehicles on an
-// obstacle course, at K = 20 and 1000.
+// Then the models (docs/models.md): the library's car (automatic derivatives) against the car
+// with hand-written derivatives (bench/reference_car_models.hpp), solve by solve interleaved,
+// and the vehicles on an obstacle course, at K = 20 and 1000.
 //
 //   solver_bench [--quick]     (--quick: K <= 200, fewer repeats)
 //   solver_bench --models      (only the models' rows)
