@@ -345,6 +345,7 @@ TEST(PlannerSearch, TheDefaultSearchReachesTheReferenceOptimumOfThePaperScenario
   // still come from a quiet round: a gain below 1e-9 relative does not count).
   const int fresh_round = 8 + 2 + 7;
   EXPECT_GE(plan.details.starts_tried, 12 + fresh_round + 3 * 8);
+  EXPECT_GE(plan.details.start_index, 0);
   EXPECT_LT(plan.details.start_index, plan.details.starts_tried);
   EXPECT_EQ(planner.solves(), plan.details.starts_tried);
 }
