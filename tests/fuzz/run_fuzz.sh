@@ -11,6 +11,8 @@ mkdir -p "$work/corpus" "$work/artifacts"
 cp "$corpus"/* "$work/corpus/"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:allocator_may_return_null=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+# Third-party allocations that are not leaks of ours (each one explained in the file).
+export LSAN_OPTIONS="suppressions=$(cd "$(dirname "$0")" && pwd)/lsan.supp:print_suppressions=0"
 # -jobs/-workers stay at 1: the machine has 2 cores and other tests run beside this one.
 "$fuzzer" "$work/corpus" -dict="$dict" -max_total_time="$seconds" -timeout=10 \
   -rss_limit_mb=2048 -max_len=16384 -seed=7 -print_final_stats=1 \
