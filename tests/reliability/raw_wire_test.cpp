@@ -93,6 +93,7 @@ struct Req {
   // Long enough that the search stops by its convergence rule, not by time: the reference
   // plan before and after the attack compare whatever the load (docs/request.md "The search").
   std::optional<double> search_ms = 60000.0;
+  std::optional<std::string> angle_error;
   std::string solver = "auto";
   std::string guess = "auto";
   int32_t starts = 1;
@@ -142,6 +143,8 @@ class Sample {
     s_.replan_metric = r.metric ? Str(*r.metric) : Str(kEmpty);
     Opt(s_.has_deadline_ms, s_.deadline_ms, r.deadline);
     Opt(s_.has_search_ms, s_.search_ms, r.search_ms);
+    s_.has_angle_error = r.angle_error.has_value();
+    s_.angle_error = r.angle_error ? Str(*r.angle_error) : Str(kEmpty);
     s_.solver = Str(r.solver);
     s_.initial_guess = Str(r.guess);
     s_.starts = r.starts;
@@ -502,6 +505,9 @@ std::vector<Case> LimitCases() {
   invalid("guess_empty", [](Req& r) { r.guess.clear(); }, "initial_guess");
   invalid("metric_65", [](Req& r) { r.metric = std::string(65, 'e'); }, "replan_metric: is 65 characters long");
   invalid("metric_empty", [](Req& r) { r.metric = std::string(); }, "replan_metric");
+  valid("angle_error_plain", [](Req& r) { r.angle_error = "plain"; });
+  invalid("angle_error_65", [](Req& r) { r.angle_error = std::string(65, 'e'); }, "angle_error: is 65 characters long");
+  invalid("angle_error_unknown", [](Req& r) { r.angle_error = "degrees"; }, "angle_error");
   valid("metric_unset_garbage", [](Req& r) { r.metric.reset(); });  // has_replan_metric false: ignored
   invalid("param_name_65", [](Req& r) { r.params = {{std::string(65, 'p'), 0.5}}; }, "model_params.ppp");
   invalid("param_name_empty", [](Req& r) { r.params = {{"", 0.5}}; }, "model_params.");

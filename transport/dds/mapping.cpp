@@ -176,6 +176,8 @@ void FillRequest(tlqr_idl_PlanRequest& s, const std::string& client_id,
   s.model_definition.time = const_cast<char*>("");
   s.has_model_definition = r.model_definition.has_value();
   if (s.has_model_definition) FillDefinition(s.model_definition, *r.model_definition, storage);
+  s.angle_error = const_cast<char*>("");
+  SetOpt(s.has_angle_error, s.angle_error, r.angle_error, [](const std::string& m) { return Str(m); });
 }
 
 Request ToRequest(const tlqr_idl_PlanRequest& s) {
@@ -221,6 +223,7 @@ Request ToRequest(const tlqr_idl_PlanRequest& s) {
   r.search_ms = GetOpt<double>(s.has_search_ms, s.search_ms, same);
   r.integrator = GetOpt<std::string>(s.has_integrator, s.integrator, Text);
   if (s.has_model_definition) r.model_definition = ToDefinition(s.model_definition);
+  r.angle_error = GetOpt<std::string>(s.has_angle_error, s.angle_error, Text);
   return r;
 }
 
@@ -243,6 +246,7 @@ std::string WireError(const tlqr_idl_PlanRequest& s) {
       {"model", s.model}, {"solver", s.solver}, {"initial_guess", s.initial_guess}};
   if (s.has_replan_metric) names.emplace_back("replan_metric", s.replan_metric);
   if (s.has_integrator) names.emplace_back("integrator", s.integrator);
+  if (s.has_angle_error) names.emplace_back("angle_error", s.angle_error);
   for (auto [field, text] : names) {
     if (std::string e = LengthError(field, Length(text), kMaxNameLength); !e.empty()) return e;
   }

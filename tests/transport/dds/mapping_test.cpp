@@ -39,6 +39,7 @@ Request FullRequest() {
                            NumberRows{{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}};
   r.noise_eps = 0.05;
   r.max_iterations = 77;
+  r.angle_error = "plain";
   r.search_ms = 12.5;
   r.integrator = "rk4";
   ModelDefinition d;
@@ -93,6 +94,7 @@ void ExpectSameRequest(const Request& a, const Request& b) {
   }
   EXPECT_EQ(a.noise_eps, b.noise_eps);
   EXPECT_EQ(a.max_iterations, b.max_iterations);
+  EXPECT_EQ(a.angle_error, b.angle_error);
   EXPECT_EQ(a.search_ms, b.search_ms);
   EXPECT_EQ(a.integrator, b.integrator);
   ASSERT_EQ(a.model_definition.has_value(), b.model_definition.has_value());
