@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Overload, on loopback, one tlqr_server (2 workers, queue 64):
 #   capacity: 8 closed-loop clients for CAP_S s -> what the server sustains (ok/s), p50/p99;
-#   soak:     SOAK_CLIENTS open-loop clients offering ~OVERLOAD x capacity for SOAK_S s;
+#   soak:     24 or more open-loop clients offering ~OVERLOAD x capacity for SOAK_S s;
 #             no reply may be lost (busy and timeout are answers; like the client library, a
 #             request without a reply after 5 s is resent under its id, and the resends are
 #             counted: each one is a reply that did not arrive the first time), `busy` must show up (the
@@ -42,8 +42,13 @@ lg() { "$load_gen" --domain "$domain" --dds-config "$config" --server-pid "$serv
 lg --clients 8 --rate 0 --duration-s "$cap_s" --json "$log_dir/capacity.json" >/dev/null 2>"$log_dir/capacity.err"
 cap=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["ok_per_s"])' "$log_dir/capacity.json")
 # Offered load: OVERLOAD x capacity, at most 25 requests/s per client (the client library
-# keeps 4096 replies per client: a soak must stay below that per client).
-rate=$(python3 -c "import math; print(max(1.0, min(25.0, math.ceil($overload * $cap / $soak_clients))))")
+# keeps 4096 replies per client: a soak must stay below that per client). A faster machine
+# gets more clients, so that the soak is above capacity wherever it runs.
+read -r soak_clients rate < <(python3 -c "
+import math
+offered = $overload * $cap
+clients = max($soak_clients, math.ceil(offered / 25.0))
+print(clients, max(1.0, min(25.0, math.ceil(offered / clients))))")
 echo "load_test: capacity $cap plans/s; soak $soak_clients clients x $rate/s for $soak_s s"
 
 # Soak (open loop), with the server's memory sampled every second.
@@ -95,7 +100,9 @@ print("load:", json.dumps(out))
 fails = []
 if cap["lost"] or soak["lost"] or after["lost"]: fails.append("replies lost")
 if soak_rc or after_rc: fails.append(f"load_gen exit codes {soak_rc} {after_rc}")
-if soak["busy"] == 0: fails.append("no busy reply: the soak was not above capacity")
+if soak["busy"] == 0:
+    fails.append(f"no busy reply: the soak was not above capacity (offered {out['soak_offered_per_s']}/s,"
+                 f" capacity {cap['ok_per_s']}/s, served {soak['ok_per_s']}/s)")
 if soak["statuses"].get("internal_error", 0): fails.append("internal errors under load")
 if half and max(rss[half:]) > 1.25 * max(rss[:half]) + 20000: fails.append("server memory kept growing")
 if after["statuses"] != {"ok": after["ok"]}: fails.append("not every answer after the soak was ok")
