@@ -46,9 +46,12 @@ tlqr_add_gtest(planner_test
   SOURCES core/planner/planner_test.cpp
           core/planner/vehicles_test.cpp
   LIBS tlqr_core tlqr_json)
+find_library(TLQR_TEST_GINAC ginac REQUIRED)  # the oracle of expression_build_test
+find_library(TLQR_TEST_CLN cln REQUIRED)
 tlqr_add_gtest(expr_test
   SOURCES core/expr/expression_model_test.cpp
-  LIBS tlqr_core tlqr_expr tlqr_json)
+          core/expr/expression_build_test.cpp
+  LIBS tlqr_core tlqr_expr tlqr_json ${TLQR_TEST_GINAC} ${TLQR_TEST_CLN})
 tlqr_add_gtest(sim_test
   SOURCES core/sim/simulator_test.cpp
   LIBS tlqr_core)

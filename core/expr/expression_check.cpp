@@ -144,13 +144,24 @@ class Checker {
         pos_ = start;
         return Error("a number with an incomplete exponent", "write e.g. 1e-3");
       }
+      const std::size_t digits = p;
       while (p < s_.size() && std::isdigit(static_cast<unsigned char>(s_[p]))) ++p;
       pos_ = p;
+      // GiNaC reads 1e-30000000000000 exactly first, which never ends.
+      if (p - digits > 3) {
+        pos_ = start;
+        return Error("a number with an exponent of more than 3 digits",
+                     "write a number between 1e-300 and 1e300 in magnitude, or 0");
+      }
     }
     const double v = std::strtod(s_.substr(start, pos_ - start).c_str(), nullptr);
     if (!(v <= 1e300)) {
       pos_ = start;
       return Error("a number too large", "write a finite number");
+    }
+    if (v != 0 && v < 1e-300) {
+      pos_ = start;
+      return Error("a number too small", "write 0 or a number of at least 1e-300");
     }
     if (pos_ < s_.size() && (std::isalpha(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) {
       return Error("a name right after a number", "put '*' between them");

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "tlqr/expr/expression_build.hpp"
 #include "tlqr/expr/expression_check.hpp"
 #include "tlqr/types/limits.hpp"
 
@@ -211,35 +212,6 @@ class TapeBuilder {
   std::unordered_map<double, int> consts_;
 };
 
-GiNaC::ex ReadMin(const GiNaC::exvector& a) { return (a[0] + a[1] - GiNaC::abs(a[0] - a[1])) / 2; }
-GiNaC::ex ReadMax(const GiNaC::exvector& a) { return (a[0] + a[1] + GiNaC::abs(a[0] - a[1])) / 2; }
-GiNaC::ex ReadSin(const GiNaC::exvector& a) { return GiNaC::sin(a[0]); }
-GiNaC::ex ReadCos(const GiNaC::exvector& a) { return GiNaC::cos(a[0]); }
-GiNaC::ex ReadTan(const GiNaC::exvector& a) { return GiNaC::tan(a[0]); }
-GiNaC::ex ReadExp(const GiNaC::exvector& a) { return GiNaC::exp(a[0]); }
-GiNaC::ex ReadLog(const GiNaC::exvector& a) { return GiNaC::log(a[0]); }
-GiNaC::ex ReadSqrt(const GiNaC::exvector& a) { return GiNaC::sqrt(a[0]); }
-GiNaC::ex ReadAbs(const GiNaC::exvector& a) { return GiNaC::abs(a[0]); }
-GiNaC::ex ReadAtan2(const GiNaC::exvector& a) { return GiNaC::atan2(a[0], a[1]); }
-
-// Only the functions of the grammar (expression_check.hpp), nothing else of GiNaC's.
-const GiNaC::prototype_table& Functions() {
-  static const GiNaC::prototype_table table = [] {
-    GiNaC::prototype_table t;
-    t[{"sin", 1}] = ReadSin;
-    t[{"cos", 1}] = ReadCos;
-    t[{"tan", 1}] = ReadTan;
-    t[{"exp", 1}] = ReadExp;
-    t[{"log", 1}] = ReadLog;
-    t[{"sqrt", 1}] = ReadSqrt;
-    t[{"abs", 1}] = ReadAbs;
-    t[{"atan2", 2}] = ReadAtan2;
-    t[{"min", 2}] = ReadMin;
-    t[{"max", 2}] = ReadMax;
-    return t;
-  }();
-  return table;
-}
 
 struct HessianTerm {
   int output;  // in the derivatives tape
@@ -468,18 +440,30 @@ std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator
   }
 
   // Symbols: z = (x, u), then the parameters, then dt (the tape's inputs in that order).
-  GiNaC::symtab table;
+  internal::Bindings names;
   std::vector<GiNaC::ex> inputs;
   auto sym = [&](const std::string& n) {
     GiNaC::realsymbol s(n);
-    table[n] = s;
+    names[n] = s;
     inputs.push_back(s);
   };
   for (const auto& n : d.states) sym(n);
   for (const auto& n : d.controls) sym(n);
   for (const auto& n : pnames) sym(n);
   sym("dt");
-  GiNaC::parser reader(table, true, Functions());
+  // Expression i with the states bound to `names`; `stage` says where, for an rk4 stage.
+  auto build = [&](std::size_t i, const internal::Bindings& with, const std::string& stage) {
+    try {
+      return internal::BuildExpression(d.dynamics[i], with);
+    } catch (const internal::UndefinedValue& e) {
+      Fail("dynamics[" + std::to_string(i) + "] (" + d.states[i] + ") " + Quoted(d.dynamics[i]),
+           e.what_part + stage + " at position " + std::to_string(e.position) + "; " + e.fix);
+    } catch (const std::exception& e) {  // from GiNaC's own simplification
+      Fail("dynamics[" + std::to_string(i) + "] (" + d.states[i] + ") " + Quoted(d.dynamics[i]),
+           "is not defined" + stage + " (" + Reason(e) +
+               "); write an expression defined everywhere it is used");
+    }
+  };
 
   std::vector<GiNaC::ex> f(nx);
   for (std::size_t i = 0; i < nx; ++i) {
@@ -491,14 +475,7 @@ std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator
     int nodes = 0;
     const std::string error = internal::CheckExpression(text, symbols, kMaxExpressionNodes, nodes);
     if (!error.empty()) Fail(field + " (" + d.states[i] + ") " + Quoted(text), error);
-    try {
-      f[i] = reader(text);
-    } catch (const std::exception& e) {
-      // The grammar holds, so this is a value GiNaC refuses, e.g. 1/0 or log(0).
-      Fail(field + " (" + d.states[i] + ") " + Quoted(text),
-           "is not defined (" + Reason(e) + ") at position 1; write an expression defined "
-           "everywhere it is used");
-    }
+    f[i] = build(i, names, "");
   }
 
   // The step as expressions of (x, u, parameters, dt).
@@ -509,11 +486,12 @@ std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator
   } else if (integrator == Integrator::kEuler) {
     for (std::size_t i = 0; i < nx; ++i) step[i] = inputs[i] + dt * f[i];
   } else {
+    // The rate at x + h k: the expressions built again with the states bound there.
     auto rate_at = [&](const std::vector<GiNaC::ex>& k, const GiNaC::ex& h) {
-      GiNaC::exmap shift;
-      for (std::size_t i = 0; i < nx; ++i) shift[inputs[i]] = inputs[i] + h * k[i];
+      internal::Bindings shifted = names;
+      for (std::size_t i = 0; i < nx; ++i) shifted[d.states[i]] = inputs[i] + h * k[i];
       std::vector<GiNaC::ex> r(nx);
-      for (std::size_t i = 0; i < nx; ++i) r[i] = f[i].subs(shift);
+      for (std::size_t i = 0; i < nx; ++i) r[i] = build(i, shifted, " in an rk4 stage");
       return r;
     };
     const auto k1 = f;

@@ -256,6 +256,12 @@ TEST(DefinedModelErrors, Syntax) {
   EXPECT_HAS(ErrorOfDynamics(0, "L(v)"), "'L' is not a function at position 1");
   EXPECT_HAS(ErrorOfDynamics(0, "1e+"), "incomplete exponent at position 1");
   EXPECT_HAS(ErrorOfDynamics(0, "v^2^3"), "a second '^' in a row at position 4");
+  EXPECT_HAS(ErrorOfDynamics(0, "v*1e-30000000000000"),
+             "a number with an exponent of more than 3 digits at position 3; write a number "
+             "between 1e-300 and 1e300 in magnitude, or 0");
+  EXPECT_HAS(ErrorOfDynamics(0, "v*00001e-0400"), "a number with an exponent of more than 3 digits");
+  EXPECT_HAS(ErrorOfDynamics(0, "v*1e-320"), "a number too small at position 3; write 0 or a number of at least 1e-300");
+  EXPECT_HAS(ErrorOfDynamics(0, "v*1e301"), "a number too large at position 3");
 }
 
 TEST(DefinedModelErrors, NotFiniteAtTheStart) {
@@ -264,6 +270,24 @@ TEST(DefinedModelErrors, NotFiniteAtTheStart) {
   const std::string e = ErrorOf(r);
   EXPECT_HAS(e, "model_definition.dynamics[1] (py) 'v*sin(theta) + log(theta)'");
   EXPECT_HAS(e, "is not finite at the start");
+}
+
+TEST(DefinedModelErrors, ValuesAnExpressionCannotHave) {
+  EXPECT_HAS(ErrorOfDynamics(0, "v/(theta - theta)"),
+             "model_definition.dynamics[0] (px) 'v/(theta - theta)': a division by zero at "
+             "position 2; write a denominator that is not 0");
+  EXPECT_HAS(ErrorOfDynamics(1, "v*0^(-1)"), "0 raised to a power that is not a positive number at position 4");
+  EXPECT_HAS(ErrorOfDynamics(1, "v*log(0)"), "log(0) at position 3");
+  EXPECT_HAS(ErrorOfDynamics(2, "(9^9)^(9^9)"), "an exact number of more than 1000 digits at position 6");
+  // Zero only in an rk4 stage: px + dt/2 * (-2 px / dt) is 0 in the second stage.
+  Request r = DefinedPaperRequest();
+  r.integrator = "rk4";
+  r.model_definition->dynamics[0] = "-2*px/dt";
+  r.model_definition->dynamics[1] = "v/px";
+  EXPECT_HAS(ErrorOf(r), "model_definition.dynamics[1] (py) 'v/px': a division by zero in an rk4 "
+                         "stage at position 2; write a denominator that is not 0");
+  r.integrator = "euler";
+  EXPECT_EQ(ValidateRequest(r).status, Status::kOk) << ValidateRequest(r).message;
 }
 
 TEST(DefinedModelErrors, DimensionMismatches) {
