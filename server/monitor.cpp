@@ -69,11 +69,31 @@ struct ReplanMonitor::Impl {
     std::string quiet_plan;           // MonitorConfig::cooldown_steps: the steps
     int quiet_from_step = 0;          // quiet_from_step .. + cooldown_steps - 1 of quiet_plan
     std::deque<std::pair<std::string, int>> seen;  ///< recent (plan id, revision), newest last
+    std::deque<Shared> recent;  ///< the last kRecentPlans plans followed, newest last
     Clock::time_point active = Clock::now();
     bool written = false;  // this monitor's writer holds the client's instance
     dds::ReplyFence fence{kSeenPlans};  // target epochs of the client's recent requests
   };
   static constexpr size_t kSeenPlans = 16;
+  // Replies to requests in flight together can reach the client in another order than they
+  // reached the monitor: a report on one of the client's last few plans makes it the one
+  // followed (docs/protocol.md "Tracking and replanning").
+  static constexpr size_t kRecentPlans = 4;
+
+  static void Followed(Track& t, const Shared& plan) {
+    t.current = plan;
+    t.recent.push_back(plan);
+    if (t.recent.size() > kRecentPlans) t.recent.pop_front();
+  }
+
+  // The plan of t.recent the report names, if it is the newest revision of its plan seen.
+  static Shared Reported(const Track& t, const dds::TrackingReport& r) {
+    for (const auto& [id, revision] : t.seen)
+      if (id == r.plan_id && revision > r.revision) return nullptr;
+    for (const Shared& s : t.recent)
+      if (s->plan.plan_id == r.plan_id && s->plan.revision == r.revision) return s;
+    return nullptr;
+  }
   std::mutex mutex;
   std::map<std::string, Track> tracks;
   std::thread thread;
@@ -143,7 +163,7 @@ struct ReplanMonitor::Impl {
     }
     t.seen.emplace_back(m.plan.plan_id, m.plan.revision);
     if (t.seen.size() > kSeenPlans) t.seen.pop_front();
-    t.current = shared;
+    Followed(t, shared);
   }
 
   // The reported error against the plan's threshold, or with replan_metric "mahalanobis"
@@ -179,9 +199,13 @@ struct ReplanMonitor::Impl {
       Track& t = it->second;
       t.active = Clock::now();
       if (!t.current) return;
+      if (r.plan_id != t.current->plan.plan_id || r.revision != t.current->plan.revision) {
+        Shared reported = Reported(t, r);
+        if (!reported) return;  // an older revision, or a plan not among its last ones
+        t.current = reported;
+      }
       const dds::PlanMessage& current = *t.current;
       const Plan& p = current.plan;
-      if (r.plan_id != p.plan_id || r.revision != p.revision) return;
       if (!current.requester.empty() && sender != current.requester) {
         if (owner.foreign_reports_++ % 1000 == 0) {
           spdlog::warn("monitor: dropped a tracking report under client id '{}' from participant "
@@ -289,7 +313,7 @@ struct ReplanMonitor::Impl {
         next = std::make_shared<dds::PlanMessage>(dds::PlanMessage{
             c.client_id, c.request_id, std::move(plan), c.replan_threshold, server_id, solves(),
             std::move(request), c.requester, c.target_epoch, server_id});
-        t.current = next;
+        Followed(t, next);
         t.seen.emplace_back(next->plan.plan_id, next->plan.revision);
         if (t.seen.size() > kSeenPlans) t.seen.pop_front();
         t.written = true;

@@ -113,11 +113,11 @@ class Monitor : public ::testing::Test {
   }
 
   /// Revision 0 of `client`'s plan (6 steps), handed to the monitor as the server does.
-  void Follow(const std::string& client) {
+  void Follow(const std::string& client, const std::string& plan_id = "") {
     auto m = std::make_shared<dds::PlanMessage>(Current(0));
     m->client_id = client;
-    m->request_id = "req-" + client;
-    m->plan.plan_id = "plan-" + client;
+    m->request_id = "req-" + (plan_id.empty() ? client : plan_id);
+    m->plan.plan_id = plan_id.empty() ? "plan-" + client : plan_id;
     m->replan_threshold = kThreshold;
     monitor_->Follow(m);
   }
@@ -311,6 +311,42 @@ TEST_F(Monitor, IgnoresReportsOfAnOlderRevisionOrAnotherPlan) {
   EXPECT_DOUBLE_EQ(e.trigger_error, 0.5);
   ASSERT_EQ(WaitForJobs(2), 2u);
   EXPECT_EQ(JobRequest(1).horizon, 3) << "revision 1 covers steps 1..6";
+}
+
+TEST_F(Monitor, FollowsThePlanTheClientReportsOnAmongItsLastPlans) {
+  // Two requests in flight: the monitor saw plan 1 then plan 2, the client got plan 2 first
+  // and follows plan 1, which arrived last.
+  Start(0ms);
+  Follow("a", "plan-1");
+  Follow("a", "plan-2");
+  Report("a", 0, 1, 1.0, "plan-1");
+  dds::ReplanEvent e = NextEvent();
+  EXPECT_EQ(e.kind, ReplanEventKind::kTriggered) << e.reason;
+  EXPECT_EQ(e.plan_id, "plan-1");
+  ASSERT_EQ(WaitForJobs(1), 1u);
+  Answer(0);
+  e = NextEvent();
+  EXPECT_EQ(e.kind, ReplanEventKind::kPublished) << e.message;
+  EXPECT_EQ(e.plan_id, "plan-1");
+  EXPECT_EQ(e.to_revision, 1);
+  // Revision 0 of plan 1 is replaced now; plan 2 is still one of its plans.
+  Report("a", 0, 2, 5.0, "plan-1");
+  Report("a", 0, 2, 0.6, "plan-2");
+  e = NextEvent();
+  EXPECT_EQ(e.kind, ReplanEventKind::kTriggered) << e.reason;
+  EXPECT_EQ(e.plan_id, "plan-2");
+  EXPECT_DOUBLE_EQ(e.trigger_error, 0.6);
+}
+
+TEST_F(Monitor, ForgetsPlansOlderThanTheLastFour) {
+  Start(0ms);
+  for (int i = 1; i <= 5; ++i) Follow("a", "plan-" + std::to_string(i));
+  Report("a", 0, 1, 9.0, "plan-1");  // the fifth plan before the last: forgotten
+  Report("a", 0, 1, 0.7, "plan-2");
+  const dds::ReplanEvent e = NextEvent();
+  EXPECT_EQ(e.kind, ReplanEventKind::kTriggered) << e.reason;
+  EXPECT_EQ(e.plan_id, "plan-2");
+  EXPECT_DOUBLE_EQ(e.trigger_error, 0.7);
 }
 
 }  // namespace
