@@ -27,6 +27,17 @@ add_library(tlqr_warnings INTERFACE)
 target_compile_options(tlqr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${TLQR_WERROR}>:-Werror>)
 
+# Tests and benchmarks keep line tables only (-g1) in RelWithDebInfo: backtraces, sanitizer
+# reports and gdb still give file and line, and they compile about a third faster and link
+# objects an eighth the size (docs/benchmarks.md "Build"). The libraries and programs keep
+# full debug information; a Debug build gives it to everything.
+option(TLQR_TEST_FULL_DEBUG_INFO "Full debug information (-g) for tests and benchmarks in RelWithDebInfo" OFF)
+macro(tlqr_test_debug_info)  # called first in tests/, bench/ and testkit/
+  if(NOT TLQR_TEST_FULL_DEBUG_INFO)
+    add_compile_options($<$<CONFIG:RelWithDebInfo>:-g1>)
+  endif()
+endmacro()
+
 include(GNUInstallDirs)
 include(cmake/TlqrLibrary.cmake)
 

@@ -1,4 +1,5 @@
 # bench
+tlqr_test_debug_info()  # line tables only (CMakeLists.txt)
 
 # The full Fig. 3 sweep: wall time and rollouts per second.
 add_executable(eval_bench eval_bench.cpp)

@@ -2,6 +2,7 @@
 # processes started and stopped by pid, a harness for DDS programs, the load generator.
 # Plain libraries (no test source in them), so that bench/ never reaches into tests/ and
 # tests/ never into bench/ (tests/layers/check_layers.py checks both).
+tlqr_test_debug_info()  # line tables only (CMakeLists.txt)
 add_subdirectory(scenarios)
 add_subdirectory(process)
 add_subdirectory(harness)

@@ -1,3 +1,4 @@
+tlqr_test_debug_info()  # line tables only (CMakeLists.txt)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

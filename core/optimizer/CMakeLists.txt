@@ -14,8 +14,12 @@ foreach(part riccati_ipm riccati_ipm_eval riccati_linesearch)
     list(APPEND riccati_sources ${wrapper})
   endforeach()
 endforeach()
-# Its small fixed-size Eigen kernels gain from -O3 (docs/benchmarks.md).
-set_source_files_properties(${riccati_sources} PROPERTIES COMPILE_OPTIONS "-O3")
+# Its small fixed-size Eigen kernels gain from -O3 (docs/benchmarks.md). In RelWithDebInfo
+# they keep line tables only (-g1; perf and backtraces still give file and line): their
+# variables live in registers of unrolled code anyway, and full debug information made them
+# compile 60 % longer (docs/benchmarks.md "Build").
+set_source_files_properties(${riccati_sources} PROPERTIES COMPILE_OPTIONS
+                            "-O3;$<$<CONFIG:RelWithDebInfo>:-g1>")
 
 tlqr_add_library(tlqr_optimizer LAYER optimizer
   SOURCES initial_guess.cpp ipopt_nlp.cpp ipopt_optimizer.cpp riccati_optimizer.cpp
