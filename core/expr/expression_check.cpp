@@ -144,11 +144,11 @@ class Checker {
         pos_ = start;
         return Error("a number with an incomplete exponent", "write e.g. 1e-3");
       }
-      const std::size_t digits = p;
+      const std::size_t exponent = p;
       while (p < s_.size() && std::isdigit(static_cast<unsigned char>(s_[p]))) ++p;
       pos_ = p;
       // GiNaC reads 1e-30000000000000 exactly first, which never ends.
-      if (p - digits > 3) {
+      if (p - exponent > 3) {
         pos_ = start;
         return Error("a number with an exponent of more than 3 digits",
                      "write a number between 1e-300 and 1e300 in magnitude, or 0");

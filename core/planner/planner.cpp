@@ -299,8 +299,8 @@ struct Planner::Impl {
                           RoundRule rule, const SolveOptions& options, const Clocks& clocks,
                           std::vector<Outcome>& out) {
     const std::string primary = solver == "auto" ? config.auto_solver : solver;
-    auto cut = [&](int from) {
-      for (int i = from; i < static_cast<int>(out.size()); ++i)
+    auto cut = [&](int first) {
+      for (int i = first; i < static_cast<int>(out.size()); ++i)
         if (!out[i].result) return true;
       return false;
     };

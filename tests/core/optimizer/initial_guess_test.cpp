@@ -210,9 +210,9 @@ TEST(InitialGuess, FlipGuessesPassTheObstacleOnTheOtherSide) {
   for (int i = 0; i < 3; ++i) {
     const CircleObstacle& o = slalom.obstacles[order[i]];
     EXPECT_EQ(flips[i].label, "flip#" + std::to_string(order[i]));
-    const Eigen::Vector2d c(o.cx, o.cy);
-    EXPECT_EQ(PassingSide(flips[i].traj.states, c).side, -PassingSide(line.traj.states, c).side) << i;
-    EXPECT_GT(PassingSide(flips[i].traj.states, c).distance, o.radius) << i;
+    const Eigen::Vector2d center(o.cx, o.cy);
+    EXPECT_EQ(PassingSide(flips[i].traj.states, center).side, -PassingSide(line.traj.states, center).side) << i;
+    EXPECT_GT(PassingSide(flips[i].traj.states, center).distance, o.radius) << i;
   }
   // The flip of the obstacle at x = 1.2 moves the steps within 3.5 x 0.24 m of it along the
   // path (0.08 m a step), not those before x = 0.36 or after x = 2.04.

@@ -57,64 +57,14 @@ Request FullRequest() {
   return r;
 }
 
+// Field by field through Request's field list (field_texts.hpp): a field the mapping drops
+// shows up by name, a field added to the list is compared without a change here.
 void ExpectSameRequest(const Request& a, const Request& b) {
-  EXPECT_EQ(a.model, b.model);
-  EXPECT_EQ(a.model_params, b.model_params);
-  EXPECT_EQ(a.start, b.start);
-  EXPECT_EQ(a.goal, b.goal);
-  EXPECT_EQ(a.horizon, b.horizon);
-  EXPECT_EQ(a.dt, b.dt);
-  EXPECT_EQ(a.bounds.u_min, b.bounds.u_min);
-  EXPECT_EQ(a.bounds.u_max, b.bounds.u_max);
-  EXPECT_EQ(a.bounds.x_min, b.bounds.x_min);
-  EXPECT_EQ(a.bounds.x_max, b.bounds.x_max);
-  EXPECT_EQ(a.weights.Q, b.weights.Q);
-  EXPECT_EQ(a.weights.R, b.weights.R);
-  EXPECT_EQ(a.weights.Qf, b.weights.Qf);
-  EXPECT_EQ(a.weights.Wx, b.weights.Wx);
-  EXPECT_EQ(a.weights.Wu, b.weights.Wu);
-  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
-  for (size_t i = 0; i < a.obstacles.size(); ++i) {
-    EXPECT_EQ(a.obstacles[i].center, b.obstacles[i].center);
-    EXPECT_EQ(a.obstacles[i].radius, b.obstacles[i].radius);
-  }
-  EXPECT_EQ(a.obstacle_margin, b.obstacle_margin);
-  EXPECT_EQ(a.terminal_equality, b.terminal_equality);
-  EXPECT_EQ(a.replan_threshold, b.replan_threshold);
-  EXPECT_EQ(a.replan_metric, b.replan_metric);
-  EXPECT_EQ(a.deadline_ms, b.deadline_ms);
-  EXPECT_EQ(a.solver, b.solver);
-  EXPECT_EQ(a.initial_guess, b.initial_guess);
-  EXPECT_EQ(a.starts, b.starts);
-  ASSERT_EQ(a.warm_start.has_value(), b.warm_start.has_value());
-  if (a.warm_start) {
-    EXPECT_EQ(a.warm_start->states, b.warm_start->states);
-    EXPECT_EQ(a.warm_start->controls, b.warm_start->controls);
-    EXPECT_EQ(a.warm_start->multipliers, b.warm_start->multipliers);
-  }
-  EXPECT_EQ(a.noise_eps, b.noise_eps);
-  EXPECT_EQ(a.max_iterations, b.max_iterations);
-  EXPECT_EQ(a.angle_error, b.angle_error);
-  EXPECT_EQ(a.search_ms, b.search_ms);
-  EXPECT_EQ(a.integrator, b.integrator);
-  ASSERT_EQ(a.model_definition.has_value(), b.model_definition.has_value());
-  if (a.model_definition) {
-    const ModelDefinition &x = *a.model_definition, &y = *b.model_definition;
-    EXPECT_EQ(x.states, y.states);
-    EXPECT_EQ(x.controls, y.controls);
-    EXPECT_EQ(x.parameters, y.parameters);
-    EXPECT_EQ(x.dynamics, y.dynamics);
-    EXPECT_EQ(x.time, y.time);
-    EXPECT_EQ(x.dt, y.dt);
-    EXPECT_EQ(x.u_min, y.u_min);
-    EXPECT_EQ(x.u_max, y.u_max);
-    EXPECT_EQ(x.x_min, y.x_min);
-    EXPECT_EQ(x.x_max, y.x_max);
-    EXPECT_EQ(x.angles, y.angles);
-  }
+  EXPECT_EQ(testing::DifferentFields(a, b), "");
 }
 
 TEST(Mapping, RequestWithEveryFieldRoundTrips) {
+  ASSERT_EQ(testing::EveryFieldIsSet(FullRequest()), "") << "set the new field in FullRequest";
   const RequestMessage in{"client-a", "req-1", FullRequest()};
   const RequestSample sample(in);
   const RequestMessage out = ToRequestMessage(sample.get());
@@ -228,7 +178,7 @@ Plan SomePlan(int K, int nx, int nu) {
   for (int t = 0; t < K; ++t) p.gains.push_back(rng.Matrix(nu, nx));
   p.covariance = std::vector<Eigen::MatrixXd>(K + 1, rng.Matrix(nx, nx));
   p.noise_sigma = 0.01;
-  p.details = {"ipopt", 14, 2.5, 0, "Solve_Succeeded", 3, 1};
+  p.details = {"ipopt", 14, 2.5, 0, "Solve_Succeeded", 3, 1, 4.5, "converged"};
   p.plan_id = "srv-7";
   p.revision = 2;
   p.start_step = 5;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "field_texts.hpp"
 #include "tlqr/ros2/mapping.hpp"
 #include "tlqr/ros2/names.hpp"
 
@@ -128,66 +129,19 @@ dds::RequestMessage FullRequest() {
   return m;
 }
 
-void ExpectSameDefinition(const std::optional<ModelDefinition>& a, const std::optional<ModelDefinition>& b) {
-  ASSERT_EQ(a.has_value(), b.has_value());
-  if (!a) return;
-  EXPECT_EQ(a->states, b->states);
-  EXPECT_EQ(a->controls, b->controls);
-  EXPECT_EQ(a->parameters, b->parameters);
-  EXPECT_EQ(a->dynamics, b->dynamics);
-  EXPECT_EQ(a->time, b->time);
-  ASSERT_EQ(a->dt.has_value(), b->dt.has_value());
-  if (a->dt) {
-    EXPECT_NEAR(*a->dt, *b->dt, 1e-9);
-  }
-  EXPECT_EQ(a->u_min, b->u_min);
-  EXPECT_EQ(a->u_max, b->u_max);
-  EXPECT_EQ(a->x_min, b->x_min);
-  EXPECT_EQ(a->x_max, b->x_max);
-  EXPECT_EQ(a->angles, b->angles);
-}
-
+// Field by field through Request's field list (field_texts.hpp): a field the mapping drops
+// shows up by name. A Duration keeps nanoseconds: a dt within 1e-9 counts as the same.
 void ExpectSameRequest(const dds::RequestMessage& x, const dds::RequestMessage& y) {
   EXPECT_EQ(x.client_id, y.client_id);
   EXPECT_EQ(x.request_id, y.request_id);
-  const Request &a = x.request, &b = y.request;
-  EXPECT_EQ(a.model, b.model);
-  EXPECT_EQ(a.model_params, b.model_params);
-  EXPECT_EQ(a.start, b.start);
-  EXPECT_EQ(a.goal, b.goal);
-  EXPECT_EQ(a.horizon, b.horizon);
-  ASSERT_EQ(a.dt.has_value(), b.dt.has_value());
-  if (a.dt) {
-    EXPECT_NEAR(*a.dt, *b.dt, 1e-9);  // a Duration keeps nanoseconds
-  }
-  EXPECT_EQ(a.bounds.u_min, b.bounds.u_min);
-  EXPECT_EQ(a.bounds.u_max, b.bounds.u_max);
-  EXPECT_EQ(a.bounds.x_min, b.bounds.x_min);
-  EXPECT_EQ(a.bounds.x_max, b.bounds.x_max);
-  EXPECT_EQ(a.weights.Q, b.weights.Q);
-  EXPECT_EQ(a.weights.R, b.weights.R);
-  EXPECT_EQ(a.weights.Qf, b.weights.Qf);
-  EXPECT_EQ(a.weights.Wx, b.weights.Wx);
-  EXPECT_EQ(a.weights.Wu, b.weights.Wu);
-  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
-  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
-    EXPECT_EQ(a.obstacles[i].center, b.obstacles[i].center);
-    EXPECT_EQ(a.obstacles[i].radius, b.obstacles[i].radius);
-  }
-  EXPECT_EQ(a.obstacle_margin, b.obstacle_margin);
-  EXPECT_EQ(a.terminal_equality, b.terminal_equality);
-  EXPECT_EQ(a.replan_threshold, b.replan_threshold);
-  EXPECT_EQ(a.replan_metric, b.replan_metric);
-  EXPECT_EQ(a.deadline_ms, b.deadline_ms);
-  EXPECT_EQ(a.solver, b.solver);
-  EXPECT_EQ(a.initial_guess, b.initial_guess);
-  EXPECT_EQ(a.starts, b.starts);
-  EXPECT_EQ(a.noise_eps, b.noise_eps);
-  EXPECT_EQ(a.max_iterations, b.max_iterations);
-  EXPECT_EQ(a.angle_error, b.angle_error);
-  EXPECT_EQ(a.search_ms, b.search_ms);
-  EXPECT_EQ(a.integrator, b.integrator);
-  ExpectSameDefinition(a.model_definition, b.model_definition);
+  Request b = y.request;
+  auto near = [](const std::optional<double>& want, std::optional<double>& got) {
+    if (want && got && std::abs(*want - *got) <= 1e-9) got = want;
+  };
+  near(x.request.dt, b.dt);
+  if (x.request.model_definition && b.model_definition)
+    near(x.request.model_definition->dt, b.model_definition->dt);
+  EXPECT_EQ(testing::DifferentFields(x.request, b), "");
 }
 
 PlanCall ReadBack(const dds::RequestMessage& m) {
