@@ -93,8 +93,10 @@ def main():
     d = statistics.median(us(py_solve)) - statistics.median(us(cpp_solve))
     row("overhead of tlqr.solve, paired", us(paired), "target < 20")
     print(f"| overhead of tlqr.solve, unpaired (difference of medians) | {d:.1f} | | |")
-    row("  of which: dict -> JSON (Python)", us(to_json))
-    row("  of which: JSON -> Request (C++ io)", us(parse))
+    # A dict of plain values goes to the C++ reader as it is; these two are the path of
+    # dicts that hold numpy values and of keyword arguments (docs/python.md "Speed").
+    row("  JSON path only: dict -> JSON (Python)", us(to_json))
+    row("  JSON path only: JSON -> Request (C++ io)", us(parse))
 
     if a.server:
         domain, fd = take_domain()

@@ -408,8 +408,9 @@ class PlanReader {
 
 }  // namespace
 
-Request ParseRequest(std::string_view text) {
-  const json j = ParseUnique(text);
+Request ParseRequest(std::string_view text) { return RequestFromJson(ParseUnique(text)); }
+
+Request RequestFromJson(const json& j) {
   if (!j.is_object()) throw JsonError("request: must be a JSON object");
   for (const char* field : Request::kRequired)
     if (!j.contains(field) && !(std::string_view(field) == "model" && j.contains("model_definition")))

@@ -4,6 +4,8 @@
 /// nlohmann-json.
 /// Unknown fields are an error, not ignored.
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -21,6 +23,9 @@ class JsonError : public std::runtime_error {
 
 /// @throws JsonError for malformed JSON, a wrong type, a missing required or an unknown field.
 Request ParseRequest(std::string_view json);
+/// The same from JSON already parsed (the Python package builds it from a dict; a key given
+/// twice cannot happen there). @throws JsonError as ParseRequest.
+Request RequestFromJson(const nlohmann::json& json);
 std::string RequestToJson(const Request& request);
 
 /// @throws JsonError for malformed JSON or a plan that does not have the plan's shape.

@@ -7,6 +7,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -67,6 +69,92 @@ Request ParseOrThrow(const std::string& json) {
     // Python side: tlqr.InvalidRequest with this message (the CLI's).
     throw std::domain_error(e.what());
   }
+}
+
+/// `h` as JSON when it holds only plain Python values: dicts with string keys, lists,
+/// tuples, strings, bools, ints within 64 bits, finite floats and None; false on anything
+/// else (numpy arrays and scalars, NaN, other keys), which the Python side converts itself
+/// with messages naming the field. The same JSON as json.dumps and the io layer's reader
+/// give, without the text in between (docs/python.md "Speed").
+bool PlainJson(py::handle h, nlohmann::json& out, int depth = 0) {
+  PyObject* o = h.ptr();
+  if (depth > 64) return false;
+  if (o == Py_None) {
+    out = nullptr;
+  } else if (PyBool_Check(o)) {
+    out = o == Py_True;
+  } else if (PyLong_CheckExact(o)) {
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(o, &overflow);
+    if (overflow) return false;
+    if (v >= 0)
+      out = static_cast<std::uint64_t>(v);  // as the reader of the text: unsigned
+    else
+      out = static_cast<std::int64_t>(v);
+  } else if (PyFloat_CheckExact(o)) {
+    const double v = PyFloat_AS_DOUBLE(o);
+    if (!std::isfinite(v)) return false;
+    out = v;
+  } else if (PyUnicode_Check(o)) {
+    Py_ssize_t n = 0;
+    const char* text = PyUnicode_AsUTF8AndSize(o, &n);
+    if (!text) {
+      PyErr_Clear();
+      return false;
+    }
+    out = std::string(text, static_cast<std::size_t>(n));
+  } else if (PyList_Check(o) || PyTuple_Check(o)) {
+    const bool list = PyList_Check(o);
+    const Py_ssize_t n = list ? PyList_GET_SIZE(o) : PyTuple_GET_SIZE(o);
+    out = nlohmann::json::array();
+    auto& a = out.get_ref<nlohmann::json::array_t&>();
+    a.resize(static_cast<std::size_t>(n));
+    for (Py_ssize_t i = 0; i < n; ++i)
+      if (!PlainJson(list ? PyList_GET_ITEM(o, i) : PyTuple_GET_ITEM(o, i), a[static_cast<std::size_t>(i)], depth + 1))
+        return false;
+  } else if (PyDict_Check(o)) {
+    out = nlohmann::json::object();
+    PyObject *key = nullptr, *value = nullptr;
+    Py_ssize_t pos = 0;
+    while (PyDict_Next(o, &pos, &key, &value)) {
+      if (!PyUnicode_Check(key)) return false;
+      Py_ssize_t n = 0;
+      const char* name = PyUnicode_AsUTF8AndSize(key, &n);
+      if (!name) {
+        PyErr_Clear();
+        return false;
+      }
+      if (!PlainJson(value, out[std::string(name, static_cast<std::size_t>(n))], depth + 1)) return false;
+    }
+  } else {
+    return false;
+  }
+  return true;
+}
+
+PyPlan SolveRequest(Request request) {
+  PyPlan out;
+  out.request = std::move(request);
+  {
+    py::gil_scoped_release release;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.plan = ThreadPlanner().Solve(*out.request);
+    last_cpp_seconds = Since(t0);
+  }
+  return out;
+}
+
+/// tlqr.solve of a dict of plain values; None when the dict holds anything else.
+std::optional<PyPlan> SolvePlain(const py::dict& request) {
+  nlohmann::json j;
+  if (!PlainJson(request, j)) return std::nullopt;
+  Request r;
+  try {
+    r = RequestFromJson(j);
+  } catch (const JsonError& e) {
+    throw std::domain_error(e.what());  // as ParseOrThrow
+  }
+  return SolveRequest(std::move(r));
 }
 
 PyPlan Solve(const std::string& json) {
@@ -521,6 +609,8 @@ PYBIND11_MODULE(_tlqr, m) {
 
   m.def("solve_json", &Solve, py::arg("request_json"),
         "Plans a request given as JSON text (docs/request.md) in-process.");
+  m.def("solve_plain", &SolvePlain, py::arg("request"),
+        "Plans a request given as a dict of plain values in-process; None for any other dict.");
   m.def("plan_from_json", [](const std::string& json, const std::optional<std::string>& request) {
     auto out = std::make_unique<PyPlan>();
     try {

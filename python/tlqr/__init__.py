@@ -196,6 +196,12 @@ def solve(request=None, /, **fields) -> "Plan":
     Returns the plan whatever its status (ok, infeasible, max_iterations, timeout, ...),
     except an invalid request, which raises InvalidRequest with the CLI's message. Runs
     without the GIL: Python threads solve in parallel (one planner per thread)."""
+    if type(request) is dict and not fields:
+        # Plain values go to the C++ reader as they are, without JSON text in between;
+        # anything else (numpy, NaN, ...) takes the path below, which names the field.
+        plan = _tlqr.solve_plain(request)
+        if plan is not None:
+            return _checked(plan)
     return _checked(_tlqr.solve_json(_request_json(request, fields)))
 
 

@@ -36,6 +36,16 @@ SAMPLES = {
     "model_param": req(model_params={"wheelbas": 0.5}),
     "dt_negative": req(dt=-0.1),
     "start_limit": req(start=[1e300, 0.0, 0.0]),
+    # Plain values reach the C++ reader without JSON text (docs/python.md "Speed"): each
+    # kind of value once, and values that take the JSON path (an int past 64 bits).
+    "horizon_bool": req(horizon=True),
+    "horizon_huge": req(horizon=2**70),
+    "starts_negative": req(starts=-3),
+    "dt_text": req(dt="0.5"),
+    "goal_tuple": req(goal=(1.0, 0.5)),
+    "bounds_unknown": req(bounds={"u_mn": [1.0, 1.0]}),
+    "model_unicode": req(model="b\u043eat"),
+    "obstacles_not_list": req(obstacles={"center": [0.0, 0.0]}),
 }
 
 

@@ -100,6 +100,24 @@ def test_keywords_and_numpy():
     assert np.array_equal(c.states, d.states)
 
 
+def test_a_plain_dict_is_the_same_request_as_its_json_text():
+    """A dict of plain values goes to the C++ reader without JSON text (docs/python.md
+    "Speed"); its plan and its request are those of the same dict as JSON text, whatever
+    kind of value it holds."""
+    base = converging({"model": "car", "start": [-1.5, 0.5, 0.0], "goal": [-0.5, 1.0, 0.0],
+                       "horizon": 20, "dt": 0.7})
+    for request in [base, {**base, "horizon": 20.0}, {**base, "dt": None},
+                    {**base, "goal": (-0.5, 1.0, 0.0)}, {**base, "starts": 3, "solver": "riccati"},
+                    {**base, "obstacles": [{"center": [-1, 0.75], "radius": 0.1}]},
+                    {**base, "weights": {"Q": [1, 2.5, 3]}, "terminal_equality": False}]:
+        a, b = tlqr.solve(request), tlqr.solve(json.dumps(request))
+        assert a.ok and b.ok, (a.message, b.message)
+        assert a.request == b.request
+        assert a.cost == b.cost
+        for key in ("states", "controls", "gains"):
+            assert np.array_equal(getattr(a, key), getattr(b, key)), key
+
+
 def test_arrays_are_read_only_views():
     plan = tlqr.solve(model="car", start=[0, 0, 0], goal=[1, 0.5, 0], horizon=10)
     s = plan.states
