@@ -10,11 +10,18 @@ namespace {
 
 using GiNaC::ex;
 
-// The decimal logarithm of an exact number's numerator or denominator, the larger
-// (0 for a float, 0, 1 and -1): what raising it to a power n multiplies by n.
-double ExactDigits(const GiNaC::numeric& n) {
-  if (!n.is_real()) return std::max(ExactDigits(n.real()), ExactDigits(n.imag()));
-  if (!n.is_rational() || n.is_zero()) return 0;
+// How many decimal digits raising `n` to a power p multiplies by p: the decimal logarithm
+// of its numerator or denominator, the larger, for an exact number; |log10 |n|| for a
+// decimal (which GiNaC keeps with an exponent of its own: 0.001^(10^21) does not fit it);
+// 0 for 0, 1 and -1.
+double Digits(const GiNaC::numeric& n) {
+  if (!n.is_real()) return std::max(Digits(n.real()), Digits(n.imag()));
+  if (n.is_zero()) return 0;
+  constexpr double kHuge = 1e9;
+  if (!n.is_rational()) {
+    const double v = std::abs(n.to_double());
+    return v > 0 && std::isfinite(v) ? std::abs(std::log10(v)) : kHuge;
+  }
   const GiNaC::numeric a = GiNaC::abs(n.numer()), b = n.denom();
   auto digits = [](const GiNaC::numeric& i) {
     const double v = i.to_double();
@@ -23,11 +30,11 @@ double ExactDigits(const GiNaC::numeric& n) {
   return std::max(digits(a), digits(b));
 }
 
-// The most digits of an exact number in `e`.
-double MostExactDigits(const ex& e) {
+// The most Digits of a number in `e`.
+double MostDigits(const ex& e) {
   double most = 0;
   for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it)
-    if (GiNaC::is_a<GiNaC::numeric>(*it)) most = std::max(most, ExactDigits(GiNaC::ex_to<GiNaC::numeric>(*it)));
+    if (GiNaC::is_a<GiNaC::numeric>(*it)) most = std::max(most, Digits(GiNaC::ex_to<GiNaC::numeric>(*it)));
   return most;
 }
 
@@ -102,12 +109,12 @@ class Builder {
       throw UndefinedValue("0 raised to a power that is not a positive number", at,
                            "write a base that is not 0 or a positive exponent");
     if (numeric) {
-      const double digits = MostExactDigits(base);
+      const double digits = MostDigits(base);
       const double times = GiNaC::abs(GiNaC::ex_to<GiNaC::numeric>(exponent)).to_double();
-      if (digits > 0 && !(digits * times <= kMaxExactDigits))
-        throw UndefinedValue("an exact number of more than " +
-                                 std::to_string(static_cast<int>(kMaxExactDigits)) + " digits",
-                             at, "write decimals (2.0 instead of 2) or a smaller power");
+      if (digits > 0 && !(digits * times <= kMaxPowerDigits))
+        throw UndefinedValue("a power whose value has more than " +
+                                 std::to_string(static_cast<int>(kMaxPowerDigits)) + " digits",
+                             at, "write a smaller power");
     }
     return GiNaC::pow(base, exponent);
   }

@@ -7,8 +7,9 @@
 ///   - a division by zero and 0 raised to a power that is not a positive number (GiNaC throws
 ///     and loses the half-built term);
 ///   - log(0);
-///   - an exact number of more than kMaxExactDigits digits (integers and fractions are exact:
-///     (9^9)^(9^9) would take minutes and gigabytes).
+///   - a power of a number whose value has more than kMaxPowerDigits digits: integers and
+///     fractions are exact ((9^9)^(9^9) would take minutes and gigabytes), and a decimal
+///     raised that far leaves GiNaC's range (0.001^(10^21) throws and loses the term).
 /// Zero means zero as GiNaC sees it after its own simplification: 1/(v - v) is refused too.
 
 #include <ginac/ginac.h>
@@ -19,8 +20,9 @@
 
 namespace tlqr::internal {
 
-/// The largest exact number an expression may reach, in decimal digits.
-inline constexpr double kMaxExactDigits = 1000;
+/// The most decimal digits a power of a number may have (its value past 1e1000 or below
+/// 1e-1000).
+inline constexpr double kMaxPowerDigits = 1000;
 
 /// A value the expression cannot have. `what` and `fix` are the message's two halves;
 /// `position` is the 1-based character of the operator or function that would make it.

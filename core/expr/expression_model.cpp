@@ -388,6 +388,21 @@ std::string Key(const ModelDefinition& d, Integrator integrator) {
 
 std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator integrator);
 
+// The size of e's tree as GiNaC walks it (a shared subexpression counted each time it
+// appears), at most `cap`; in time linear in the distinct subexpressions. The memo holds
+// each node it saw: some op() make a new object each time, whose address must not be
+// reused by another while the walk goes on.
+using SizeMemo = std::unordered_map<const GiNaC::basic*, std::pair<GiNaC::ex, std::size_t>>;
+std::size_t TreeSize(const GiNaC::ex& e, std::size_t cap, SizeMemo& memo) {
+  const GiNaC::basic* node = &GiNaC::ex_to<GiNaC::basic>(e);
+  if (auto it = memo.find(node); it != memo.end()) return it->second.second;
+  std::size_t n = 1;
+  for (std::size_t i = 0; i < e.nops() && n < cap; ++i) n += TreeSize(e.op(i), cap, memo);
+  n = std::min(n, cap);
+  memo.emplace(node, std::make_pair(e, n));
+  return n;
+}
+
 std::shared_ptr<const Model> Compile(const ModelDefinition& d, Integrator integrator) {
   try {
     return CompileChecked(d, integrator);
@@ -500,6 +515,19 @@ std::shared_ptr<const Model> CompileChecked(const ModelDefinition& d, Integrator
     const auto k4 = rate_at(k3, dt);
     for (std::size_t i = 0; i < nx; ++i)
       step[i] = inputs[i] + dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  }
+
+  // The rk4 stages nest the expressions four deep: their size grows with the number of
+  // times each state appears, and differentiating costs about 0.1 ms per term of the step.
+  if (integrator == Integrator::kRk4 && d.time == "continuous") {
+    SizeMemo memo;
+    std::size_t terms = 0;
+    for (const auto& e : step) terms += TreeSize(e, kMaxRk4StepTerms + 1, memo);
+    if (terms > static_cast<std::size_t>(kMaxRk4StepTerms))
+      Fail("dynamics", "the rk4 step of these expressions has more than " +
+                           std::to_string(kMaxRk4StepTerms) +
+                           " terms; write shorter expressions, or use \"integrator\": \"euler\" "
+                           "(docs/models.md \"Limits\")");
   }
 
   const std::size_t nz = nx + nu;

@@ -48,6 +48,10 @@ inline constexpr int kMaxDefinedParameters = 32;
 inline constexpr std::size_t kMaxExpressionLength = 2000;
 inline constexpr int kMaxExpressionNodes = 400;
 inline constexpr int kMaxCompiledNodes = 200000;
+/// The rk4 step of a defined model (its four stages written out) has at most this many
+/// terms before it is differentiated (about 0.1 ms of compiling per term: a few seconds at
+/// most; without the bound the stages grow exponentially with how often states appear).
+inline constexpr int kMaxRk4StepTerms = 25000;
 /// Largest horizon a request may ask for (memory and time stay bounded).
 inline constexpr int kMaxHorizon = 5000;
 /// Largest number of initial guesses a request may ask for.

@@ -47,13 +47,16 @@ set(TLQR_FUZZ_SECONDS 60 CACHE STRING "fuzz.request: libFuzzer -max_total_time")
 add_test(NAME fuzz.request
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fuzz_bin}/tests/fuzz/fuzz_request
           ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/json.dict
-          ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run)
+          ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run 120)
 set_tests_properties(fuzz.request PROPERTIES
-  LABELS "reliability;fuzz;slow" TIMEOUT 300)
-# The expressions of a model defined in the request (docs/models.md).
+  LABELS "reliability;fuzz;slow" TIMEOUT 420)
+# The expressions of a model defined in the request (docs/models.md). In both fuzzers a unit
+# may take 120 s: an rk4 model at the size limit compiles in a few seconds, a dozen times
+# that under the sanitizers (GiNaC's differentiation with ASan's allocator); a hang is still
+# one.
 add_test(NAME fuzz.expression
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fuzz_bin}/tests/fuzz/fuzz_expression
           ${CMAKE_CURRENT_SOURCE_DIR}/expression_corpus ${CMAKE_CURRENT_SOURCE_DIR}/expression.dict
-          ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run_expression)
+          ${TLQR_FUZZ_SECONDS} ${CMAKE_CURRENT_BINARY_DIR}/run_expression 120)
 set_tests_properties(fuzz.expression PROPERTIES
-  LABELS "reliability;fuzz;slow" TIMEOUT 300)
+  LABELS "reliability;fuzz;slow" TIMEOUT 420)

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer target for a bounded time over a scratch copy of the committed corpus.
-#   run_fuzz.sh FUZZER CORPUS_DIR DICT SECONDS WORK_DIR
+#   run_fuzz.sh FUZZER CORPUS_DIR DICT SECONDS WORK_DIR [UNIT_TIMEOUT_S (10)]
 # Exit 0 when no crash, leak, sanitizer report or timeout was found; the failing input is left
 # in WORK_DIR/artifacts (add it to tests/fuzz/corpus once fixed).
 set -euo pipefail
-fuzzer="$1" corpus="$2" dict="$3" seconds="$4" work="$5"
+fuzzer="$1" corpus="$2" dict="$3" seconds="$4" work="$5" unit_timeout="${6:-10}"
 [ -x "$fuzzer" ] || { echo "run_fuzz: $fuzzer is not built" >&2; exit 1; }
 rm -rf "$work"
 mkdir -p "$work/corpus" "$work/artifacts"
@@ -14,7 +14,7 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # Third-party allocations that are not leaks of ours (each one explained in the file).
 export LSAN_OPTIONS="suppressions=$(cd "$(dirname "$0")" && pwd)/lsan.supp:print_suppressions=0"
 # -jobs/-workers stay at 1: the machine has 2 cores and other tests run beside this one.
-"$fuzzer" "$work/corpus" -dict="$dict" -max_total_time="$seconds" -timeout=10 \
+"$fuzzer" "$work/corpus" -dict="$dict" -max_total_time="$seconds" -timeout="$unit_timeout" -report_slow_units="$unit_timeout" \
   -rss_limit_mb=2048 -max_len=16384 -seed=7 -print_final_stats=1 \
   -artifact_prefix="$work/artifacts/" 2>&1 | tail -n 40
 status=${PIPESTATUS[0]}

@@ -90,17 +90,22 @@ TEST(ExpressionBuild, RefusesLogOfZeroAndAtan2OfTwoZeros) {
   EXPECT_EQ(Refusal("atan2(0, x)"), "");
 }
 
-TEST(ExpressionBuild, RefusesHugeExactNumbersQuickly) {
-  const std::string m = "an exact number of more than 1000 digits at position ";
-  EXPECT_EQ(Refusal("(9^9)^(9^9)"), m + "6; write decimals (2.0 instead of 2) or a smaller power");
-  EXPECT_EQ(Refusal("2^(9^9)"), m + "2; write decimals (2.0 instead of 2) or a smaller power");
-  EXPECT_EQ(Refusal("((3*x)^999)^999"), m + "12; write decimals (2.0 instead of 2) or a smaller power");
-  // 2^3000 has 904 digits; 2^3400 has 1024.
+TEST(ExpressionBuild, RefusesPowersOfNumbersPastAThousandDigits) {
+  const std::string m = "a power whose value has more than 1000 digits at position ";
+  const std::string fix = "; write a smaller power";
+  EXPECT_EQ(Refusal("(9^9)^(9^9)"), m + "6" + fix);
+  EXPECT_EQ(Refusal("2^(9^9)"), m + "2" + fix);
+  EXPECT_EQ(Refusal("((3*x)^999)^999"), m + "12" + fix);
+  // Decimals too: GiNaC's own exponent of 0.001^(10^21) is out of its range (it throws).
+  EXPECT_EQ(Refusal("0.001^(2200650095576030431002)*x"), m + "6" + fix);
+  EXPECT_EQ(Refusal("2.0^(9^9)*x"), m + "4" + fix);
+  // 2^3000 has 904 digits, 2^3400 has 1024; 0.5^3000 is about 1e-903.
   EXPECT_EQ(Refusal("2^3000*x"), "");
+  EXPECT_EQ(Refusal("0.5^3000*x"), "");
   EXPECT_NE(Refusal("2^3400*x"), "");
-  // Decimals do not grow, and a power of a name has no exact number to raise.
-  EXPECT_EQ(Refusal("2.0^(9^9)*x"), "");
+  // A power of a name has no number to raise; 1 and 0 raised stay 1 and 0.
   EXPECT_EQ(Refusal("x^(9^9)"), "");
+  EXPECT_EQ(Refusal("1^(9^9)*x + 0^(9^9)"), "");
 }
 
 }  // namespace

@@ -278,7 +278,7 @@ TEST(DefinedModelErrors, ValuesAnExpressionCannotHave) {
              "position 2; write a denominator that is not 0");
   EXPECT_HAS(ErrorOfDynamics(1, "v*0^(-1)"), "0 raised to a power that is not a positive number at position 4");
   EXPECT_HAS(ErrorOfDynamics(1, "v*log(0)"), "log(0) at position 3");
-  EXPECT_HAS(ErrorOfDynamics(2, "(9^9)^(9^9)"), "an exact number of more than 1000 digits at position 6");
+  EXPECT_HAS(ErrorOfDynamics(2, "(9^9)^(9^9)"), "a power whose value has more than 1000 digits at position 6");
   // Zero only in an rk4 stage: px + dt/2 * (-2 px / dt) is 0 in the second stage.
   Request r = DefinedPaperRequest();
   r.integrator = "rk4";
@@ -352,6 +352,23 @@ TEST(DefinedModelErrors, TooLarge) {
   EXPECT_HAS(ErrorOfDynamics(0, many), "more than 400 numbers, names and operators at position");
   std::string deep = std::string(100, '(') + "v" + std::string(100, ')');
   EXPECT_HAS(ErrorOfDynamics(0, deep), "nested deeper than 64 levels at position 66");
+  // The rk4 stages nest each expression four deep: seven factors that each use two states
+  // make a step of far more than 25 000 terms, three factors about 2 600 (docs/models.md
+  // "Limits"; the every-function model's is about 22 000).
+  auto factors = [](int n) {
+    std::string e = "sin(px)";
+    for (int i = 1; i < n; ++i) e += "*sin(px + " + std::to_string(i) + "*py)";
+    return e;
+  };
+  r = DefinedPaperRequest();
+  r.integrator = "rk4";
+  r.model_definition->dynamics = {factors(7), factors(7), factors(7)};
+  EXPECT_HAS(ErrorOf(r), "model_definition.dynamics: the rk4 step of these expressions has more than 25000 terms");
+  r.integrator = "euler";
+  EXPECT_EQ(ValidateRequest(r).status, Status::kOk) << ValidateRequest(r).message;
+  r.integrator = "rk4";
+  r.model_definition->dynamics = {factors(3), factors(3), factors(3)};
+  EXPECT_EQ(ValidateRequest(r).status, Status::kOk) << ValidateRequest(r).message;
   r = DefinedPaperRequest();
   r.model_definition->states.clear();
   for (int i = 0; i <= kMaxDefinedStates; ++i) r.model_definition->states.push_back("s" + std::to_string(i));
