@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "tlqr/expr/expression_check.hpp"
+
 namespace tlqr::internal {
 namespace {
 
@@ -40,25 +42,13 @@ double MostDigits(const ex& e) {
 
 // A recursive-descent reader of the grammar of expression_check.hpp; the text has been
 // checked, so it only builds and refuses values.
-class Builder {
+class Builder : ExpressionCursor {
  public:
-  Builder(const std::string& text, const Bindings& names) : s_(text), names_(names) {}
+  Builder(const std::string& text, const Bindings& names) : ExpressionCursor(text), names_(names) {}
 
   ex Run() { return Expr(); }
 
  private:
-  void Skip() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n')) ++pos_;
-  }
-  bool Accept(char c) {
-    Skip();
-    if (pos_ < s_.size() && s_[pos_] == c) {
-      ++pos_;
-      Skip();
-      return true;
-    }
-    return false;
-  }
 
   ex Expr() {
     Skip();
@@ -183,9 +173,7 @@ class Builder {
     return (a[0] + a[1] + GiNaC::abs(a[0] - a[1])) / 2;  // max, the last of the grammar
   }
 
-  const std::string& s_;
   const Bindings& names_;
-  std::size_t pos_ = 0;
 };
 
 }  // namespace

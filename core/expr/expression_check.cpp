@@ -26,10 +26,10 @@ std::string Shown(char c) {
 }
 
 // A recursive-descent recognizer of the grammar of the header; it builds nothing.
-class Checker {
+class Checker : ExpressionCursor {
  public:
   Checker(const std::string& text, const std::set<std::string>& symbols, int max_nodes)
-      : s_(text), symbols_(symbols), max_nodes_(max_nodes) {}
+      : ExpressionCursor(text), symbols_(symbols), max_nodes_(max_nodes) {}
 
   std::string Run(int& nodes) {
     Skip();
@@ -52,18 +52,6 @@ class Checker {
   void Error(const std::string& what, const std::string& fix) {
     if (!error_.empty()) return;
     error_ = what + " at position " + std::to_string(pos_ + 1) + "; " + fix;
-  }
-  void Skip() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n')) ++pos_;
-  }
-  bool Accept(char c) {
-    Skip();
-    if (pos_ < s_.size() && s_[pos_] == c) {
-      ++pos_;
-      Skip();
-      return true;
-    }
-    return false;
   }
   void Node() {
     if (++nodes_ > max_nodes_)
@@ -219,10 +207,8 @@ class Checker {
     }
   }
 
-  const std::string& s_;
   const std::set<std::string>& symbols_;
   const int max_nodes_;
-  std::size_t pos_ = 0;
   int nodes_ = 0;
   std::string error_;
 };

@@ -13,6 +13,29 @@
 
 namespace tlqr::internal {
 
+/// A reader's place in an expression's text and its two moves (spaces, tabs and newlines
+/// between tokens are skipped); the checker and the builder (expression_build.hpp) read
+/// the same way.
+class ExpressionCursor {
+ protected:
+  explicit ExpressionCursor(const std::string& text) : s_(text) {}
+  void Skip() {
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n')) ++pos_;
+  }
+  /// Skips to the next token; when it is `c`, takes it and what follows it up to the next.
+  bool Accept(char c) {
+    Skip();
+    if (pos_ < s_.size() && s_[pos_] == c) {
+      ++pos_;
+      Skip();
+      return true;
+    }
+    return false;
+  }
+  const std::string& s_;
+  std::size_t pos_ = 0;
+};
+
 /// The number of arguments of a function of the grammar; 0 when `name` is none.
 int FunctionArity(const std::string& name);
 
