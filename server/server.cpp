@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <set>
 #include <stdexcept>
 
@@ -78,11 +80,12 @@ struct Server::Impl {
   std::set<std::pair<std::string, std::string>> adopted;  // (client, plan@revision) republished
   std::uint64_t last_solves = 0;
   Clock::time_point last_status_time = Clock::now();
-  // This process's own loop stalled longer than a lease (frozen, SIGSTOP, swapped out): its
-  // view of the live set is stale (every peer looks gone) until fresh statuses are read, so
-  // no takeover before this time.
-  Clock::time_point last_pass = Clock::now();
-  Clock::time_point adopt_after{};
+  // This process's own loop stalled (frozen, SIGSTOP, swapped out; CheckStall): its view of
+  // the live set is stale (peers look gone) until fresh statuses are read, so no takeover
+  // and no answer for another target before adopt_after. Atomic: intake reads them on the
+  // DDS listener's thread, which can run before the main loop has seen the stall.
+  std::atomic<Clock::time_point> last_pass{Clock::now()};
+  std::atomic<Clock::time_point> adopt_after{Clock::time_point{}};
   double solves_per_s = 0;
   std::unique_ptr<ReplanMonitor> monitor;
   std::unique_ptr<Ros2Door> ros2;  // [ros2] enabled (docs/ros2.md)
@@ -426,8 +429,11 @@ struct Server::Impl {
   /// A request for an unknown target (Route::kUnknownTarget; under `intake_mutex`).
   void Hold(const std::shared_ptr<const dds::RequestMessage>& m) {
     // Answered already (e.g. an earlier copy, released here): the owner answers a resend at
-    // once, with that reply (Admit() republishes it).
-    if (store.Reply(m->client_id, m->request_id)) {
+    // once, with that reply (Admit() republishes it). Not when this server's live set may be
+    // stale: a server that resumes from a freeze sees every peer gone, and would answer a
+    // request that its client has addressed to a live peer, which answered it (a second
+    // answer); held for a lease, it is dropped when the target's status comes in.
+    if (store.Reply(m->client_id, m->request_id) && !ViewSuspect(Clock::now())) {
       if (OwnerIsMe(m->client_id)) {
         OnRequest(m, UnknownTargetNote(m->target_server));
       } else {
@@ -516,15 +522,28 @@ struct Server::Impl {
 
   /// The main loop passes here at least every status period (its wait's deadline): a longer
   /// gap is a stall of this process (frozen, SIGSTOP, a write blocked during a cable cut), so
-  /// its view of the live set is stale (every peer looks gone): no takeover for one lease.
+  /// its view of the live set is stale: no takeover for one lease. A peer's last status seen
+  /// can be a status period older than the stall's start, so a peer looks gone after a stall
+  /// of lease - status period already (a 1.7 s freeze with a 1.5 s lease and 0.25 s periods
+  /// made a server take over a live peer's client and republish its plan: a second answer).
+  /// Never below 1.5 periods, so that a loop a little late is not a stall.
+  std::chrono::milliseconds StallLimit() const {
+    return std::max(config.lease - config.status_period, config.status_period * 3 / 2);
+  }
   void CheckStall() {
     const auto now = Clock::now();
-    if (now - last_pass > config.lease + config.status_period) {
-      spdlog::warn("this server stalled for {} ms (> lease): no takeover for one lease",
-                   std::chrono::duration_cast<std::chrono::milliseconds>(now - last_pass).count());
+    const auto last = last_pass.load();
+    if (now - last > StallLimit()) {
+      spdlog::warn("this server stalled for {} ms: no takeover for one lease",
+                   std::chrono::duration_cast<std::chrono::milliseconds>(now - last).count());
       adopt_after = now + config.lease;
     }
     last_pass = now;
+  }
+  /// The live set seen here may be stale: a stall was found less than a lease ago, or the
+  /// main loop has not passed for longer than a stall (it is stalled, or resumes just now).
+  bool ViewSuspect(Clock::time_point now) const {
+    return now < adopt_after.load() || now - last_pass.load() > StallLimit();
   }
 
   /// Takeover: the latest plans of clients whose server left the set and that this server
@@ -533,7 +552,7 @@ struct Server::Impl {
   void AdoptOrphans() {
     if (config.monitor_only || draining) return;
     const auto now = Clock::now();
-    if (now < adopt_after) return;
+    if (now < adopt_after.load()) return;
     auto gone = [&](const std::string& id) {
       return id != config.server_id && !directory.membership().IsLive(id, now);
     };
@@ -639,6 +658,7 @@ int Server::Run() {
   if (s.ros2) s.ros2->Start();
   auto adopt = [&s] {
     std::lock_guard lock(s.intake_mutex);
+    s.directory.Poll();  // the statuses that came in meanwhile first: who is live now
     s.AdoptOrphans();
   };
   auto release = [&s] {

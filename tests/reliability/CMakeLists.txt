@@ -58,7 +58,7 @@ add_test(NAME reliability.load_soak
   COMMAND ${TLQR_WITH_DOMAINS} bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
           --server $<TARGET_FILE:tlqr_server> --load-gen $<TARGET_FILE:load_gen>
           --config ${rel_config} --domain @DOMAIN@ --log-dir ${rel_logs}/load
-          --request ${CMAKE_CURRENT_SOURCE_DIR}/load-request.json)
+          --request ${CMAKE_CURRENT_SOURCE_DIR}/soak-request.json)
 set_tests_properties(reliability.load_soak PROPERTIES
   LABELS "reliability;slow" TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "TLQR_SOAK_S=${TLQR_SOAK_S}")
 

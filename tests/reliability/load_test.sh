@@ -10,9 +10,11 @@
 #   after:    closed-loop clients again: every answer ok, latency back to normal.
 # The server is stopped by pid in the trap. Writes load.json into the log dir.
 #   load_test.sh --server BIN --load-gen BIN --config XML --domain N --log-dir DIR --request REQ
-# REQ: tests/reliability/load-request.json (K = 40, 4 starts: a solve long enough, measured
-# in docs/benchmarks.md, reliability, that 2 workers saturate at a rate the load generator
-# can exceed).
+# REQ: tests/reliability/soak-request.json (K = 40, 32 starts: about 13 ms of solving, so
+# that 2 workers saturate near 150 plans/s on a 2-core machine, a rate the load generator
+# exceeds threefold without taking the cores from the server; with the 4-start request the
+# capacity was 860 plans/s, and 2,000/s offered by 103 clients starved the server on 2 cores:
+# its memory grew and the latency did not come back).
 # Env: TLQR_SOAK_S (default 150), TLQR_CAP_S (10), TLQR_OVERLOAD (3).
 set -euo pipefail
 while [ $# -gt 0 ]; do
