@@ -157,17 +157,7 @@ std::optional<PyPlan> SolvePlain(const py::dict& request) {
   return SolveRequest(std::move(r));
 }
 
-PyPlan Solve(const std::string& json) {
-  PyPlan out;
-  out.request = ParseOrThrow(json);
-  {
-    py::gil_scoped_release release;
-    const auto t0 = std::chrono::steady_clock::now();
-    out.plan = ThreadPlanner().Solve(*out.request);
-    last_cpp_seconds = Since(t0);
-  }
-  return out;
-}
+PyPlan Solve(const std::string& json) { return SolveRequest(ParseOrThrow(json)); }
 
 /// A read-only numpy view of `count` numbers of `self`'s memory.
 py::array View(const py::object& self, const double* data, std::vector<py::ssize_t> shape,

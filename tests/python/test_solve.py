@@ -110,12 +110,16 @@ def test_a_plain_dict_is_the_same_request_as_its_json_text():
                     {**base, "goal": (-0.5, 1.0, 0.0)}, {**base, "starts": 3, "solver": "riccati"},
                     {**base, "obstacles": [{"center": [-1, 0.75], "radius": 0.1}]},
                     {**base, "weights": {"Q": [1, 2.5, 3]}, "terminal_equality": False}]:
+        assert tlqr._tlqr.solve_plain(request) is not None, "a plain dict takes the C++ reader"
         a, b = tlqr.solve(request), tlqr.solve(json.dumps(request))
         assert a.ok and b.ok, (a.message, b.message)
         assert a.request == b.request
         assert a.cost == b.cost
         for key in ("states", "controls", "gains"):
             assert np.array_equal(getattr(a, key), getattr(b, key)), key
+    # numpy values and NaN are not plain: the JSON path converts them and names the field.
+    assert tlqr._tlqr.solve_plain({**base, "start": np.array([-1.5, 0.5, 0.0])}) is None
+    assert tlqr._tlqr.solve_plain({**base, "dt": float("nan")}) is None
 
 
 def test_arrays_are_read_only_views():
